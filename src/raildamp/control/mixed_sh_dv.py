@@ -1,0 +1,37 @@
+"""Mixed SH–DV control with a frequency selector (paper Eq. 6)."""
+
+from ..simulate._jit import jit
+from ._layout import P_OMEGA_SEL
+from .base import ControlLaw, register
+from .displacement_velocity import dv_damping
+from .skyhook import skyhook_damping
+
+
+@jit(inline="always")
+def sh_dv_damping(d, vr, v_body, a_body, p):
+    """Mixed skyhook / displacement–velocity damping coefficient.
+
+    Notes
+    -----
+    Frequency selector ``FS = ÿ1² − ωc²·ẏ1²`` with ``ωc = 2π·fc``: ``FS < 0`` → SH (Eq. 4),
+    ``FS ≥ 0`` → DV (Eq. 5). For a harmonic carbody motion ``|ÿ1| = ω|ẏ1|``, so SH acts
+    below ``fc`` and DV above it (on average: on a pure sine FS changes sign within each
+    cycle). ``fc`` is the crossover of the SH and DV transmissibility curves. The selector
+    has the form of Savaresi & Spelta's SH–ADD.
+
+    References
+    ----------
+    .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 6.
+    """
+    w = p[P_OMEGA_SEL]
+    low = skyhook_damping(d, vr, v_body, a_body, p)
+    high = dv_damping(d, vr, v_body, a_body, p)
+    return low if a_body * a_body - w * w * v_body * v_body < 0.0 else high
+
+
+LAW = register(ControlLaw(
+    name="sh-dv", label="mixed SH–DV", law_id=3, kernel=sh_dv_damping,
+    parameters=("csky", "secondary_stiffness", "fc_hz"),
+    equation="FS = ÿ1² − (2π·fc)²·ẏ1²; FS < 0 → SH, else DV",
+    references=("Shiao & Huynh (2024), Eq. 6",), components=("sh", "dv"), selector="fc_hz",
+))

@@ -1,0 +1,33 @@
+"""New displacement–velocity control with velocity-region coefficients (paper Eq. 9–10)."""
+
+from ..simulate._jit import jit
+from ._layout import P_BETA, P_CMAX, P_CMIN, P_KS, P_L, region_gain
+from .base import ControlLaw, register
+from .displacement_velocity import dv_gain
+
+
+@jit(inline="always")
+def new_dv_damping(d, vr, v_body, a_body, p):
+    """New displacement–velocity damping coefficient.
+
+    Notes
+    -----
+    ``c = clip(−β·ks·d/vr)`` when ``d·vr < 0``, else ``cmin``, with ``β`` picked by the
+    carbody speed ``|ẏ1|`` in five regions split at ``L = (0.0075, 0.025, 0.05, 0.1)`` m/s
+    (borders belong to the lower region). Default ``β = (1, 1.25, 1.5, 1.75, 2)`` (spec §3;
+    the paper's Fig. 5 gives only ×1.75 near the 2nd and ×2 near the 1st resonance).
+
+    References
+    ----------
+    .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 9–10 and Fig. 5.
+    """
+    beta = region_gain(abs(v_body), p, P_BETA, P_L)
+    return dv_gain(beta * p[P_KS], d, vr, p[P_CMIN], p[P_CMAX])
+
+
+LAW = register(ControlLaw(
+    name="new-dv", label="new DV", law_id=5, kernel=new_dv_damping,
+    parameters=("secondary_stiffness", "beta", "beta_thresholds_m_s"),
+    equation="c = clip(−β(|ẏ1|)·ks·d/vr) if d·vr < 0 else cmin",
+    references=("Shiao & Huynh (2024), Eq. 9–10, Fig. 5",),
+))

@@ -1,0 +1,69 @@
+"""User-written control laws, run at compiled speed without touching the engine.
+
+A user law is a numba-compilable function with the built-in signature::
+
+    @numba.njit
+    def my_law(d, vr, v_body, a_body, p):
+        ...
+        return c
+
+with ``d = y1 − y2`` [m], ``vr = ẏ1 − ẏ2`` [m/s], ``v_body = ẏ1`` [m/s], ``a_body = ÿ1``
+[m/s²] (held from the previous step) and ``p`` a float64 vector whose first two entries are
+``cmin`` and ``cmax`` [N·s/m], followed by the user's own ``parameters``. The engine clips
+the returned coefficient to [cmin, cmax] (NaN → cmin), so a user law can never inject
+energy. The engine is specialised once per user law (compiled in-process, not cached).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..parameters import ParameterSet
+
+__all__ = ["UserLaw"]
+
+
+@dataclass(frozen=True)
+class UserLaw:
+    """A user-written law.
+
+    Parameters
+    ----------
+    name : str
+        Name used in results and tables.
+    kernel : callable
+        ``numba.njit`` function ``c = kernel(d, vr, v_body, a_body, p)``.
+    parameters : sequence of float
+        The user's parameter values, appended after ``cmin, cmax`` in ``p``.
+    label : str, optional
+        Legend label (default: ``name``).
+    """
+
+    name: str
+    kernel: Callable = field(repr=False)
+    parameters: tuple[float, ...] = ()
+    label: str = ""
+    references: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not callable(self.kernel):
+            raise ParameterError("UserLaw.kernel must be a numba-compiled function")
+        values = tuple(float(v) for v in self.parameters)
+        if not all(np.isfinite(values)):
+            raise ParameterError(f"UserLaw {self.name!r}: parameters must be finite")
+        object.__setattr__(self, "parameters", values)
+        if not self.label:
+            object.__setattr__(self, "label", self.name)
+
+    semi_active = True
+    components = None
+    selector = None
+    law_id = -1
+
+    def pack(self, params: ParameterSet) -> np.ndarray:
+        """``[cmin, cmax, *parameters]`` as float64."""
+        return np.array([params.damper.cmin, params.damper.cmax, *self.parameters])

@@ -1,0 +1,62 @@
+"""Exception types of raildamp.
+
+Every error raised on purpose by raildamp derives from :class:`RaildampError`, and each
+subclass also derives from the matching builtin so that ``except ValueError`` still works.
+The CLI turns any :class:`RaildampError` into one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import difflib
+
+__all__ = [
+    "RaildampError",
+    "ParameterError",
+    "ConfigError",
+    "UnknownNameError",
+    "SimulationError",
+    "StepSizeError",
+    "DivergenceError",
+    "did_you_mean",
+]
+
+
+class RaildampError(Exception):
+    """Base class of every error raised on purpose by raildamp."""
+
+
+class ParameterError(RaildampError, ValueError):
+    """A physical or numerical parameter is invalid (sign, range, length, ordering)."""
+
+
+class ConfigError(RaildampError, ValueError):
+    """A configuration file or option is malformed (unknown key, wrong type, bad TOML)."""
+
+
+class UnknownNameError(RaildampError, KeyError):
+    """A name (law, spectrum, objective, ...) is not known; the message suggests close matches."""
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class SimulationError(RaildampError, RuntimeError):
+    """A simulation could not be run or did not finish."""
+
+
+class StepSizeError(SimulationError, ValueError):
+    """The integration step is too large for the model's fastest mode (RK4 stability)."""
+
+
+class DivergenceError(SimulationError):
+    """A scenario produced NaN or Inf; the message names the scenario and the time."""
+
+
+def did_you_mean(name: str, choices, *, what: str = "name") -> UnknownNameError:
+    """Build an :class:`UnknownNameError` for ``name`` listing close matches among ``choices``."""
+    choices = list(choices)
+    close = difflib.get_close_matches(str(name), choices, n=3, cutoff=0.5)
+    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+    return UnknownNameError(
+        f"unknown {what} {name!r}{hint} (known: {', '.join(choices)})"
+    )

@@ -1,0 +1,32 @@
+"""Transmissibility (paper Eq. 2) and its helpers."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["acceleration_transmissibility", "percentage_change"]
+
+
+def acceleration_transmissibility(sum_output_sq, sum_input_sq) -> np.ndarray:
+    """``H = sqrt(Σ ÿ1² / Σ u²)`` over the same samples.
+
+    With ``u = ÿw`` (the spec's reading of Eq. 2) ``H`` is dimensionless and equals
+    ``RMS(ÿ1)/RMS(ÿw)``; with ``u = yw`` (the literal reading) it is in s⁻². Zero input
+    gives NaN.
+    """
+    num = np.asarray(sum_output_sq, dtype=float)
+    den = np.asarray(sum_input_sq, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, np.sqrt(num / np.where(den > 0, den, 1.0)), np.nan)
+
+
+def percentage_change(new, reference) -> np.ndarray:
+    """``100·(1 − new/reference)`` [%]: positive when ``new`` is lower (an improvement).
+
+    The paper quotes reductions as negative numbers ("−51.86 %"); its value is
+    ``−percentage_change``.
+    """
+    new = np.asarray(new, dtype=float)
+    reference = np.asarray(reference, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return 100.0 * (1.0 - new / reference)

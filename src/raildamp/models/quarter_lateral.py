@@ -1,0 +1,142 @@
+"""The 2-DOF lateral quarter-vehicle model (Shiao & Huynh 2024, Eq. 1).
+
+Carbody ``y1`` (mass ``mc``) rides on the secondary suspension (spring ``ks``, damper ``c``)
+over the bogie ``y2`` (mass ``mb``), which rides on the primary spring ``kp`` over the
+wheel/rail lateral input ``yw(t)``::
+
+    mc·ÿ1 + ks·(y1 − y2) + c·(ẏ1 − ẏ2) = 0
+    mb·ÿ2 − ks·(y1 − y2) − c·(ẏ1 − ẏ2) + kp·(y2 − yw) = 0
+
+State order everywhere in raildamp: ``x = (y1, ẏ1, y2, ẏ2)`` [m, m/s, m, m/s].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..parameters import VehicleParameters
+
+__all__ = ["QuarterLateralModel", "Mode"]
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One mode of the linear model: damped natural frequency, damping ratio, shape."""
+
+    frequency_hz: float
+    undamped_frequency_hz: float
+    damping_ratio: float
+    shape: tuple[float, float]  #: (carbody, bogie) displacement amplitudes, max-normalised
+
+
+@dataclass(frozen=True)
+class QuarterLateralModel:
+    """Linear parts of the lateral quarter vehicle, for a given :class:`VehicleParameters`.
+
+    Parameters
+    ----------
+    vehicle : VehicleParameters
+        Masses [kg] and stiffnesses [N/m]; ``secondary_damping`` [N·s/m] is used by
+        :meth:`state_space` when no other damping is given.
+    """
+
+    vehicle: VehicleParameters = VehicleParameters()
+
+    # -- matrices ---------------------------------------------------------------------
+    def mass_matrix(self) -> np.ndarray:
+        """M [kg], coordinates (y1, y2)."""
+        v = self.vehicle
+        return np.diag([v.carbody_mass, v.bogie_mass])
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """K [N/m], coordinates (y1, y2); the wheel input enters through ``kp``."""
+        v = self.vehicle
+        ks, kp = v.secondary_stiffness, v.primary_stiffness
+        return np.array([[ks, -ks], [-ks, ks + kp]])
+
+    def damping_matrix(self, damping: float | None = None) -> np.ndarray:
+        """C [N·s/m] for a secondary damper coefficient ``damping`` (default ``cs``)."""
+        c = self.vehicle.secondary_damping if damping is None else float(damping)
+        return np.array([[c, -c], [-c, c]])
+
+    def state_space(self, damping: float | None = None):
+        """Continuous linear model ``ẋ = A x + B yw``, ``ÿ1 = C x``, for a fixed damper.
+
+        Returns
+        -------
+        A : ndarray, shape (4, 4)
+        B : ndarray, shape (4, 1)
+            Input: the wheel/rail lateral displacement ``yw`` [m].
+        C : ndarray, shape (1, 4)
+            Output: the carbody acceleration ``ÿ1`` [m/s²].
+        """
+        v = self.vehicle
+        c = v.secondary_damping if damping is None else float(damping)
+        mc, mb, ks, kp = v.carbody_mass, v.bogie_mass, v.secondary_stiffness, v.primary_stiffness
+        a = np.array([
+            [0.0, 1.0, 0.0, 0.0],
+            [-ks / mc, -c / mc, ks / mc, c / mc],
+            [0.0, 0.0, 0.0, 1.0],
+            [ks / mb, c / mb, -(ks + kp) / mb, -c / mb],
+        ])
+        b = np.array([[0.0], [0.0], [0.0], [kp / mb]])
+        cmat = a[1:2, :].copy()
+        return a, b, cmat
+
+    # -- frequencies ---------------------------------------------------------------------
+    def uncoupled_frequencies_hz(self) -> tuple[float, float]:
+        """Eq. 3: ``sqrt(ks/mc)/2π`` (carbody) and ``sqrt(kp/mb)/2π`` (bogie) [Hz]."""
+        v = self.vehicle
+        return (math.sqrt(v.secondary_stiffness / v.carbody_mass) / (2 * math.pi),
+                math.sqrt(v.primary_stiffness / v.bogie_mass) / (2 * math.pi))
+
+    def undamped_modes(self) -> list[Mode]:
+        """Coupled undamped modes from the eigenproblem ``K φ = ω² M φ``, lowest first."""
+        import scipy.linalg
+
+        w2, phi = scipy.linalg.eigh(self.stiffness_matrix(), self.mass_matrix())
+        modes = []
+        for k in range(2):
+            shape = phi[:, k] / np.max(np.abs(phi[:, k]))
+            f = math.sqrt(w2[k]) / (2 * math.pi)
+            modes.append(Mode(f, f, 0.0, (float(shape[0]), float(shape[1]))))
+        return modes
+
+    def damped_modes(self, damping: float | None = None) -> list[Mode]:
+        """Modes of the damped linear model (eigenvalues of ``A``), lowest first."""
+        a, _, _ = self.state_space(damping)
+        lam, vec = np.linalg.eig(a)
+        keep = [i for i in range(4) if lam[i].imag > 0]
+        modes = []
+        for i in sorted(keep, key=lambda i: abs(lam[i])):
+            wn = abs(lam[i])
+            shape = vec[[0, 2], i]
+            shape = shape / shape[np.argmax(np.abs(shape))]
+            modes.append(Mode(float(lam[i].imag / (2 * math.pi)), float(wn / (2 * math.pi)),
+                              float(-lam[i].real / wn), (float(shape[0].real), float(shape[1].real))))
+        return modes
+
+    def fastest_eigenvalue_magnitude(self, dampings) -> float:
+        """max |λ(A(c))| over the given damper coefficients [rad/s] (for the RK4 step check)."""
+        return max(float(np.max(np.abs(np.linalg.eigvals(self.state_space(c)[0]))))
+                   for c in dampings)
+
+    # -- closed-form response ------------------------------------------------------------
+    def frequency_response(self, frequency_hz, *, damping: float | None = None) -> np.ndarray:
+        """Complex steady-state ratio ``Y1/Yw`` of the linear model at ``frequency_hz``.
+
+        ``|Y1/Yw|`` equals the acceleration transmissibility ``|Ÿ1/Ÿw|`` (both sides carry
+        the same factor ``−ω²``).
+        """
+        v = self.vehicle
+        c = v.secondary_damping if damping is None else float(damping)
+        s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
+        mc, mb, ks, kp = v.carbody_mass, v.bogie_mass, v.secondary_stiffness, v.primary_stiffness
+        z = ks + c * s  # secondary impedance
+        # mc s² Y1 = −z (Y1 − Y2);  mb s² Y2 = z (Y1 − Y2) − kp (Y2 − Yw)
+        y1_over_y2 = z / (mc * s**2 + z)
+        y2_over_yw = kp / (mb * s**2 + z + kp - z * y1_over_y2)
+        return y1_over_y2 * y2_over_yw

@@ -1,0 +1,264 @@
+"""Validated, immutable parameter sets in SI units.
+
+The default set is the paper's (Shiao & Huynh 2024, Table 1, with the readings of the
+project's spec for the values the paper leaves open). Every field is stored in SI units:
+kg, N/m, N·s/m, m/s, Hz. Use :func:`dataclasses.replace` (or :meth:`ParameterSet.replace`)
+to derive variants; construction validates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import ParameterError
+
+__all__ = [
+    "VehicleParameters",
+    "DamperLimits",
+    "LawParameters",
+    "ParameterSet",
+    "shiao_huynh_2024",
+    "MAX_REGIONS",
+]
+
+#: Largest number of velocity regions a scheduled law (new SH, new DV) may have.
+MAX_REGIONS = 8
+
+
+def _positive(name: str, value: float) -> float:
+    value = _number(name, value)
+    if not value > 0.0:
+        raise ParameterError(f"{name} must be positive, got {value!r}")
+    return value
+
+
+def _non_negative(name: str, value: float) -> float:
+    value = _number(name, value)
+    if value < 0.0:
+        raise ParameterError(f"{name} must be non-negative, got {value!r}")
+    return value
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} must be finite, got {value!r}")
+    return value
+
+
+def _tuple(name: str, values: Any) -> tuple[float, ...]:
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise ParameterError(f"{name} must be a list of numbers, got {values!r}")
+    return tuple(_number(f"{name}[{i}]", v) for i, v in enumerate(values))
+
+
+def _schedule(gains_name: str, gains: Any, thresholds_name: str, thresholds: Any):
+    gains_t = _tuple(gains_name, gains)
+    thresholds_t = _tuple(thresholds_name, thresholds)
+    if not 1 <= len(gains_t) <= MAX_REGIONS:
+        raise ParameterError(
+            f"{gains_name} must have between 1 and {MAX_REGIONS} values, got {len(gains_t)}"
+        )
+    if len(thresholds_t) != len(gains_t) - 1:
+        raise ParameterError(
+            f"{thresholds_name} must have one value fewer than {gains_name} "
+            f"({len(gains_t) - 1}), got {len(thresholds_t)}"
+        )
+    for i, t in enumerate(thresholds_t):
+        if not t > 0.0:
+            raise ParameterError(f"{thresholds_name}[{i}] must be positive, got {t!r} m/s")
+    if any(b <= a for a, b in zip(thresholds_t, thresholds_t[1:])):
+        raise ParameterError(
+            f"{thresholds_name} must be strictly increasing, got {list(thresholds_t)}"
+        )
+    for i, g in enumerate(gains_t):
+        if not g > 0.0:
+            raise ParameterError(f"{gains_name}[{i}] must be positive, got {g!r}")
+    return gains_t, thresholds_t
+
+
+@dataclass(frozen=True)
+class VehicleParameters:
+    """Quarter-vehicle lateral parameters (paper Table 1), SI units.
+
+    Parameters
+    ----------
+    carbody_mass : float
+        Quarter mass of the carbody ``mc`` [kg].
+    bogie_mass : float
+        Half mass of the bogie ``mb`` [kg].
+    secondary_stiffness : float
+        Secondary lateral stiffness ``ks`` [N/m].
+    secondary_damping : float
+        Secondary lateral damping of the passive suspension ``cs`` [N·s/m].
+    primary_stiffness : float
+        Primary lateral stiffness ``kp`` [N/m].
+    """
+
+    carbody_mass: float = 9308.0
+    bogie_mass: float = 1981.0
+    secondary_stiffness: float = 9.0e5
+    secondary_damping: float = 2.0e4
+    primary_stiffness: float = 15.69e6
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            check = _non_negative if f.name == "secondary_damping" else _positive
+            object.__setattr__(self, f.name, check(f.name, getattr(self, f.name)))
+
+
+@dataclass(frozen=True)
+class DamperLimits:
+    """Range of the semi-active (MR) damping coefficient, SI units.
+
+    Parameters
+    ----------
+    cmin : float
+        Coefficient with no field applied [N·s/m] (paper: 3333).
+    cmax : float
+        Coefficient at full field [N·s/m] (paper: 50000).
+    """
+
+    cmin: float = 3333.0
+    cmax: float = 50000.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "cmin", _non_negative("cmin", self.cmin))
+        object.__setattr__(self, "cmax", _positive("cmax", self.cmax))
+        if self.cmin > self.cmax:
+            raise ParameterError(
+                f"cmin must not exceed cmax, got cmin={self.cmin!r} > cmax={self.cmax!r} N·s/m"
+            )
+
+
+@dataclass(frozen=True)
+class LawParameters:
+    """Parameters of the control-law family, SI units.
+
+    Parameters
+    ----------
+    csky : float
+        Skyhook constant [N·s/m] (paper: 50000). Also the gain of the SH part of SH–GH.
+    alpha, alpha_thresholds_m_s : tuple of float
+        New SH contribution coefficients (one per region) and the carbody-speed thresholds
+        between regions [m/s]; spec defaults (1, 3, 6, 8) and (0.0075, 0.025, 0.1).
+    beta, beta_thresholds_m_s : tuple of float
+        New DV coefficients and thresholds [m/s]; spec defaults (1, 1.25, 1.5, 1.75, 2) and
+        (0.0075, 0.025, 0.05, 0.1).
+    fc_hz, fcn_hz : float or None
+        Selector frequencies of the mixed SH–DV and new mixed SH–DV laws [Hz]; ``None``
+        means "compute from the crossover of the component laws' transmissibility curves".
+    cgnd : float
+        Groundhook constant [N·s/m].
+    hybrid_weight : float
+        Weight of the skyhook part in the hybrid SH–GH law, in [0, 1].
+    fsa_hz : float
+        Selector frequency of the mixed SH–ADD law [Hz] (its alpha / 2π).
+    """
+
+    csky: float = 50000.0
+    alpha: tuple[float, ...] = (1.0, 3.0, 6.0, 8.0)
+    alpha_thresholds_m_s: tuple[float, ...] = (0.0075, 0.025, 0.1)
+    beta: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0)
+    beta_thresholds_m_s: tuple[float, ...] = (0.0075, 0.025, 0.05, 0.1)
+    fc_hz: float | None = None
+    fcn_hz: float | None = None
+    cgnd: float = 50000.0
+    hybrid_weight: float = 0.5
+    fsa_hz: float = 2.0
+
+    def __post_init__(self) -> None:
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("csky", _non_negative("csky", self.csky))
+        set_("cgnd", _non_negative("cgnd", self.cgnd))
+        a, t = _schedule("alpha", self.alpha, "alpha_thresholds_m_s", self.alpha_thresholds_m_s)
+        set_("alpha", a)
+        set_("alpha_thresholds_m_s", t)
+        b, l_ = _schedule("beta", self.beta, "beta_thresholds_m_s", self.beta_thresholds_m_s)
+        set_("beta", b)
+        set_("beta_thresholds_m_s", l_)
+        for name in ("fc_hz", "fcn_hz"):
+            value = getattr(self, name)
+            if value is not None:
+                set_(name, _positive(name, value))
+        set_("fsa_hz", _positive("fsa_hz", self.fsa_hz))
+        w = _number("hybrid_weight", self.hybrid_weight)
+        if not 0.0 <= w <= 1.0:
+            raise ParameterError(f"hybrid_weight must lie in [0, 1], got {w!r}")
+        set_("hybrid_weight", w)
+
+
+@dataclass(frozen=True)
+class ParameterSet:
+    """Vehicle, damper and law parameters together, with a citation of their source."""
+
+    vehicle: VehicleParameters = field(default_factory=VehicleParameters)
+    damper: DamperLimits = field(default_factory=DamperLimits)
+    control: LawParameters = field(default_factory=LawParameters)
+    source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; spec readings"
+
+    def __post_init__(self) -> None:
+        for name, cls in (("vehicle", VehicleParameters), ("damper", DamperLimits),
+                          ("control", LawParameters)):
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(f"{name} must be a {cls.__name__}")
+
+    def replace(self, **changes: Any) -> "ParameterSet":
+        """Return a copy with fields changed, by section or by field name.
+
+        ``params.replace(cmax=4e4, alpha=(1, 2, 6, 8))`` finds each name in the section
+        that has it; unknown names raise :class:`ParameterError` with a hint.
+        """
+        sections: dict[str, dict[str, Any]] = {"vehicle": {}, "damper": {}, "control": {}}
+        top: dict[str, Any] = {}
+        for key, value in changes.items():
+            if key in ("vehicle", "damper", "control", "source"):
+                top[key] = value
+                continue
+            for sec in sections:
+                if key in {f.name for f in dataclasses.fields(getattr(self, sec))}:
+                    sections[sec][key] = value
+                    break
+            else:
+                from ..errors import did_you_mean
+
+                raise ParameterError(str(did_you_mean(key, self.field_names(), what="parameter")))
+        new = dataclasses.replace(self, **top)
+        for sec, upd in sections.items():
+            if upd:
+                new = dataclasses.replace(new, **{sec: dataclasses.replace(getattr(new, sec), **upd)})
+        return new
+
+    def field_names(self) -> list[str]:
+        """All parameter names, section by section."""
+        return [f.name for sec in (self.vehicle, self.damper, self.control)
+                for f in dataclasses.fields(sec)]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict (tuples as lists, ``None`` left out), as written to TOML."""
+        out: dict[str, Any] = {"source": self.source}
+        for sec in ("vehicle", "damper", "control"):
+            d = dataclasses.asdict(getattr(self, sec))
+            out[sec] = {k: (list(v) if isinstance(v, tuple) else v)
+                        for k, v in d.items() if v is not None}
+        return out
+
+
+def shiao_huynh_2024() -> ParameterSet:
+    """The paper's parameter set (Table 1) with the spec's readings of α, β and thresholds.
+
+    References
+    ----------
+    .. [1] Shiao, Y.; Huynh, T.-H. New Mixed Skyhook and Displacement–Velocity Control for
+       Improving the Effectiveness of Vibration Isolation in the Lateral Suspension System of
+       a Railway Vehicle. Appl. Sci. 2024, 14(24), 11680. doi:10.3390/app142411680
+    """
+    return ParameterSet()

@@ -1,0 +1,104 @@
+"""Read and write :class:`ParameterSet` as TOML (``--params FILE.toml``).
+
+Sections ``[vehicle]``, ``[damper]``, ``[control]`` hold the fields of
+:class:`VehicleParameters`, :class:`DamperLimits` and :class:`LawParameters` in SI units;
+missing keys keep the paper's defaults; unknown keys are errors with a "did you mean".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from ..errors import ConfigError, ParameterError, did_you_mean
+from .sets import DamperLimits, LawParameters, ParameterSet, VehicleParameters
+
+__all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "atomic_write_text"]
+
+_SECTIONS = {"vehicle": VehicleParameters, "damper": DamperLimits, "control": LawParameters}
+
+_UNITS = {
+    "carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m",
+    "secondary_damping": "N*s/m", "primary_stiffness": "N/m", "cmin": "N*s/m",
+    "cmax": "N*s/m", "csky": "N*s/m", "alpha": "-", "alpha_thresholds_m_s": "m/s",
+    "beta": "-", "beta_thresholds_m_s": "m/s", "fc_hz": "Hz", "fcn_hz": "Hz",
+    "cgnd": "N*s/m", "hybrid_weight": "-", "fsa_hz": "Hz",
+}
+
+
+def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = None) -> ParameterSet:
+    """Build a :class:`ParameterSet` from a nested dict, starting from ``base`` (the paper's)."""
+    base = base or ParameterSet()
+    unknown = set(data) - set(_SECTIONS) - {"source"}
+    for key in sorted(unknown):
+        raise ConfigError(str(did_you_mean(key, [*_SECTIONS, "source"], what="section")))
+    kwargs: dict[str, Any] = {}
+    for name, cls in _SECTIONS.items():
+        section = data.get(name, {})
+        if not isinstance(section, dict):
+            raise ConfigError(f"[{name}] must be a table")
+        fields = [f.name for f in dataclasses.fields(cls)]
+        for key in section:
+            if key not in fields:
+                raise ConfigError(f"[{name}] " + str(did_you_mean(key, fields, what="key")))
+        try:
+            kwargs[name] = dataclasses.replace(getattr(base, name), **section)
+        except ParameterError as exc:
+            raise ParameterError(f"[{name}] {exc}") from None
+    if "source" in data:
+        kwargs["source"] = str(data["source"])
+    return dataclasses.replace(base, **kwargs)
+
+
+def load_parameters(path: str | os.PathLike) -> ParameterSet:
+    """Load a parameter TOML file; missing keys keep the paper's defaults."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    return parameters_from_dict(data)
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:
+    """Write ``params`` as TOML, with the unit of each key in a comment."""
+    lines = [f"# raildamp parameter set (SI units)", f"source = {_toml_value(params.source)}", ""]
+    for section, values in params.to_dict().items():
+        if section == "source":
+            continue
+        lines.append(f"[{section}]")
+        for key, value in values.items():
+            lines.append(f"{key} = {_toml_value(value)}  # {_UNITS.get(key, '')}")
+        lines.append("")
+    atomic_write_text(path, "\n".join(lines))
+
+
+def _toml_value(value: Any) -> str:
+    import tomli_w
+
+    return tomli_w.dumps({"x": value}).split("=", 1)[1].strip()

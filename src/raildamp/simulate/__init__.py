@@ -1,0 +1,9 @@
+"""The simulation engine: batched, compiled RK4 and its entry point."""
+
+from .result import SimulationResult as SimulationResult
+from .simulate import (
+    EVALUATION_MODES as EVALUATION_MODES,
+    Controller as Controller,
+    check_step_size as check_step_size,
+    simulate as simulate,
+)

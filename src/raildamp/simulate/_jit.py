@@ -1,0 +1,61 @@
+"""The only place numba is configured.
+
+Kernels are compiled with ``cache=True`` (compiled code is kept on disk across processes),
+``fastmath=False`` (no reassociation: results must match the plain-Python reference and the
+C library) and ``nogil=True``. Setting ``NUMBA_DISABLE_JIT=1`` runs everything as Python.
+
+numba's cache checks only the source file of the cached function itself, not the files of
+the functions it calls, so a changed law would be served stale from a cached engine. The
+cache therefore lives in a folder keyed by a hash of every compiled module of raildamp
+(``~/.cache/raildamp/numba/<hash>``, or under ``$RAILDAMP_CACHE_DIR``), unless the user set
+``NUMBA_CACHE_DIR`` explicitly.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numba
+
+__all__ = ["jit", "parallel_jit", "prange", "numba", "cache_dir"]
+
+prange = numba.prange
+
+_PACKAGE = Path(__file__).resolve().parent.parent
+_COMPILED_PACKAGES = ("control", "simulate")
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256(numba.__version__.encode())
+    for sub in _COMPILED_PACKAGES:
+        for path in sorted((_PACKAGE / sub).glob("*.py")):
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_dir() -> str:
+    """Folder of numba's on-disk cache for this build of raildamp."""
+    return numba.config.CACHE_DIR
+
+
+if not os.environ.get("NUMBA_CACHE_DIR"):
+    _root = os.environ.get("RAILDAMP_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "raildamp", "numba")
+    numba.config.CACHE_DIR = os.path.join(_root, _source_hash())
+
+
+def jit(func=None, **options):
+    """``numba.njit`` with raildamp's settings (cached, no fastmath, GIL released)."""
+    settings = {"cache": True, "fastmath": False, "nogil": True, "error_model": "numpy"}
+    settings.update(options)
+    if func is None:
+        return lambda f: numba.njit(**settings)(f)
+    return numba.njit(**settings)(func)
+
+
+def parallel_jit(func=None, **options):
+    """:func:`jit` with ``parallel=True`` for the batched kernels."""
+    return jit(func, parallel=True, **options)

@@ -1,0 +1,248 @@
+"""Simulation results: metric arrays with labels, settings and provenance."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import _kernel as K
+
+__all__ = ["SimulationResult", "provenance"]
+
+
+def provenance(**extra: Any) -> dict[str, Any]:
+    """Package and platform versions, plus ``extra`` entries."""
+    import platform
+
+    import numba
+    import scipy
+
+    from .._version import __version__
+
+    return {
+        "raildamp": __version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "threads": int(numba.get_num_threads()),
+        **extra,
+    }
+
+
+#: CSV columns in order (the ``sweep`` contract), then extras.
+CSV_COLUMNS = ("law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
+               "rms_acceleration_m_s2", "transmissibility")
+EXTRA_COLUMNS = ("transmissibility_displacement_s2", "peak_displacement_m", "peak_velocity_m_s",
+                 "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m", "rms_force_n",
+                 "energy_j", "share_cmin", "share_cmax")
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Metrics of a batch of scenarios, shape ``(n_controllers, n_cases)``.
+
+    Attributes
+    ----------
+    laws : tuple of str
+        Law name of each controller (row).
+    labels : tuple of str
+        Legend label of each controller.
+    case_labels : dict of str to ndarray
+        Per excitation case (column), e.g. ``frequency_hz``.
+    raw : ndarray, shape (n_controllers, n_cases, N_OUT)
+        Sums accumulated by the kernel (columns ``_kernel.OUT_*``).
+    final_state : ndarray, shape (n_controllers, n_cases, N_STATE)
+        State at the end (to continue a run: ``simulate(..., continue_from=result)``).
+    history : ndarray or None, shape (n_controllers, n_cases, n_samples, 8)
+        Decimated time histories (columns ``HISTORY_SIGNALS``) when asked for.
+    settings : dict
+        Resolved dt, duration, evaluation, controller period, settling time, excitation.
+    parameters : tuple of dict
+        Parameter set of each controller, as a dict.
+    provenance : dict
+        Versions, platform, timings.
+    """
+
+    laws: tuple[str, ...]
+    labels: tuple[str, ...]
+    case_labels: dict[str, np.ndarray]
+    raw: np.ndarray = field(repr=False)
+    final_state: np.ndarray = field(repr=False)
+    history: np.ndarray | None = field(repr=False)
+    settings: dict[str, Any]
+    parameters: tuple[dict, ...] = field(repr=False)
+    provenance: dict[str, Any] = field(repr=False)
+    end_step: int = 0
+
+    # -- metrics -------------------------------------------------------------------------
+    def _rms(self, col: int) -> np.ndarray:
+        n = self.raw[..., K.OUT_N_SAMPLES]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.sqrt(self.raw[..., col] / n)
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.case_labels.get("frequency_hz", np.full(self.raw.shape[1], np.nan))
+
+    @property
+    def rms_displacement_m(self) -> np.ndarray:
+        """RMS carbody lateral displacement ``y1`` [m] over the samples after settling."""
+        return self._rms(K.OUT_SUM_Y1_SQ)
+
+    @property
+    def rms_velocity_m_s(self) -> np.ndarray:
+        """RMS carbody lateral velocity [m/s]."""
+        return self._rms(K.OUT_SUM_V1_SQ)
+
+    @property
+    def rms_acceleration_m_s2(self) -> np.ndarray:
+        """RMS carbody lateral acceleration [m/s²]."""
+        return self._rms(K.OUT_SUM_A1_SQ)
+
+    @property
+    def transmissibility(self) -> np.ndarray:
+        """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (spec §3 reading of Eq. 2)."""
+        from ..metrics.transmissibility import acceleration_transmissibility
+
+        return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
+                                             self.raw[..., K.OUT_SUM_AW_SQ])
+
+    @property
+    def transmissibility_displacement_s2(self) -> np.ndarray:
+        """Literal Eq. 2 reading ``sqrt(Σ ÿ1² / Σ yw²)`` [s⁻²]."""
+        from ..metrics.transmissibility import acceleration_transmissibility
+
+        return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
+                                             self.raw[..., K.OUT_SUM_YW_SQ])
+
+    @property
+    def peak_displacement_m(self) -> np.ndarray:
+        return self.raw[..., K.OUT_MAX_Y1].copy()
+
+    @property
+    def peak_velocity_m_s(self) -> np.ndarray:
+        return self.raw[..., K.OUT_MAX_V1].copy()
+
+    @property
+    def peak_acceleration_m_s2(self) -> np.ndarray:
+        return self.raw[..., K.OUT_MAX_A1].copy()
+
+    @property
+    def rms_stroke_m(self) -> np.ndarray:
+        """RMS suspension stroke ``y1 − y2`` [m]."""
+        return self._rms(K.OUT_SUM_D_SQ)
+
+    @property
+    def peak_stroke_m(self) -> np.ndarray:
+        return self.raw[..., K.OUT_MAX_D].copy()
+
+    @property
+    def rms_force_n(self) -> np.ndarray:
+        """RMS damper force ``c·vr`` [N]."""
+        return self._rms(K.OUT_SUM_F_SQ)
+
+    @property
+    def energy_j(self) -> np.ndarray:
+        """Energy dissipated by the damper ``∫ c·vr² dt`` after settling [J] (never < 0)."""
+        return self.raw[..., K.OUT_ENERGY].copy()
+
+    @property
+    def share_cmin(self) -> np.ndarray:
+        """Share of samples with the coefficient at ``cmin`` [-]."""
+        return self.raw[..., K.OUT_N_CMIN] / self.raw[..., K.OUT_N_SAMPLES]
+
+    @property
+    def share_cmax(self) -> np.ndarray:
+        """Share of samples with the coefficient at ``cmax`` [-]."""
+        return self.raw[..., K.OUT_N_CMAX] / self.raw[..., K.OUT_N_SAMPLES]
+
+    @property
+    def status(self) -> np.ndarray:
+        return self.raw[..., K.OUT_STATUS].astype(int)
+
+    # -- access --------------------------------------------------------------------------
+    def index(self, law: str) -> int:
+        """Row of the first controller whose law (or label) is ``law``."""
+        for i, (name, label) in enumerate(zip(self.laws, self.labels)):
+            if law in (name, label):
+                return i
+        from ..errors import did_you_mean
+
+        raise did_you_mean(law, self.laws, what="law in this result")
+
+    def metric(self, name: str) -> np.ndarray:
+        """A metric array by its column name (``CSV_COLUMNS`` / ``EXTRA_COLUMNS``)."""
+        if name not in CSV_COLUMNS[2:] + EXTRA_COLUMNS:
+            from ..errors import did_you_mean
+
+            raise did_you_mean(name, CSV_COLUMNS[2:] + EXTRA_COLUMNS, what="metric")
+        return getattr(self, name)
+
+    def history_of(self, law: str, case: int = 0) -> dict[str, np.ndarray]:
+        """Time histories of one scenario as a dict of signals (needs ``history_every``)."""
+        if self.history is None:
+            from ..errors import SimulationError
+
+            raise SimulationError("no histories recorded; simulate with history_every=N")
+        h = self.history[self.index(law), case]
+        return {name: h[:, j].copy() for j, name in enumerate(K.HISTORY_SIGNALS)}
+
+    def records(self, extras: bool = True) -> list[dict[str, Any]]:
+        """One dict per scenario: law, case labels, metrics."""
+        columns = CSV_COLUMNS[2:] + (EXTRA_COLUMNS if extras else ())
+        arrays = {c: getattr(self, c) for c in columns}
+        other = {k: v for k, v in self.case_labels.items() if k != "frequency_hz"}
+        rows = []
+        for i, law in enumerate(self.laws):
+            for j in range(self.raw.shape[1]):
+                row: dict[str, Any] = {"law": law, "frequency_hz": float(self.frequency_hz[j])}
+                row.update({c: float(arrays[c][i, j]) for c in columns})
+                row.update({k: v[j].item() if hasattr(v[j], "item") else v[j]
+                            for k, v in other.items()})
+                rows.append(row)
+        return rows
+
+    def to_csv_text(self, *, extras: bool = True) -> str:
+        rows = self.records(extras)
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(rows[0].keys()), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v)
+                             for k, v in row.items()})
+        return buf.getvalue()
+
+    def to_json_text(self) -> str:
+        doc = {"settings": self.settings, "provenance": self.provenance,
+               "parameters": list(self.parameters), "rows": self.records()}
+        return json.dumps(doc, indent=1, default=_json_default, allow_nan=True)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write ``.csv`` or ``.json`` atomically (temporary file, then rename)."""
+        from ..errors import ConfigError
+        from ..parameters.toml_io import atomic_write_text
+
+        suffix = os.path.splitext(str(path))[1].lower()
+        if suffix == ".csv":
+            atomic_write_text(path, self.to_csv_text())
+        elif suffix == ".json":
+            atomic_write_text(path, self.to_json_text())
+        else:
+            raise ConfigError(f"output file must end in .csv or .json, got {str(path)!r}")
+
+
+def _json_default(obj):
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return str(obj)
