@@ -5,7 +5,7 @@ once per call and its (inlined, branch-free) body runs in a loop over the lanes 
 compiler vectorises. One switch is compiled once (and cached) instead of one engine per law.
 """
 
-from ..simulate._jit import jit
+from .._jit import jit
 from .acceleration_driven import add_damping
 from .displacement_velocity import dv_damping
 from .groundhook import groundhook_damping

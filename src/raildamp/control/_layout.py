@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..parameters import MAX_REGIONS
-from ..simulate._jit import jit
+from .._jit import jit
 
 P_CMIN = 0  #: N·s/m
 P_CMAX = 1  #: N·s/m

@@ -1,6 +1,6 @@
 """Acceleration-driven damping (ADD) control (Savaresi, Silani & Bittanti 2005)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CMAX, P_CMIN
 from .base import ControlLaw, register
 

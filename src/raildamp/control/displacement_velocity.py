@@ -1,6 +1,6 @@
 """Displacement–velocity (DV) control (paper Eq. 5, after Yang et al.)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CMAX, P_CMIN, P_KS, clip
 from .base import ControlLaw, register
 

@@ -1,6 +1,6 @@
 """Groundhook (GH) control, continuous form."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CGND, P_CMAX, P_CMIN, clip
 from .base import ControlLaw, register
 

@@ -1,6 +1,6 @@
 """Hybrid skyhook–groundhook (SH–GH) control (Goncalves & Ahmadian 2003)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CMAX, P_CMIN, P_CSKY, P_HYBRID_WEIGHT, clip
 from .base import ControlLaw, register
 

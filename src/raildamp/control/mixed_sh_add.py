@@ -1,6 +1,6 @@
 """Mixed SH–ADD control (Savaresi & Spelta 2007)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CMAX, P_CMIN, P_OMEGA_SEL
 from .base import ControlLaw, register
 

@@ -1,6 +1,6 @@
 """Mixed SH–DV control with a frequency selector (paper Eq. 6)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_OMEGA_SEL
 from .base import ControlLaw, register
 from .displacement_velocity import dv_damping

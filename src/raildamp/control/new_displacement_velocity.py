@@ -1,6 +1,6 @@
 """New displacement–velocity control with velocity-region coefficients (paper Eq. 9–10)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_BETA, P_CMAX, P_CMIN, P_KS, P_L, region_gain
 from .base import ControlLaw, register
 from .displacement_velocity import dv_gain

@@ -1,6 +1,6 @@
 """New mixed SH–DV control (paper Eq. 11): the selector of Eq. 6 over the new laws."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_OMEGA_SEL
 from .base import ControlLaw, register
 from .new_displacement_velocity import new_dv_damping

@@ -1,6 +1,6 @@
 """New skyhook control with velocity-region contribution coefficients (paper Eq. 7–8)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, region_gain
 from .base import ControlLaw, register
 from .skyhook import skyhook_gain

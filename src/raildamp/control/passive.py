@@ -1,6 +1,6 @@
 """Passive secondary damper: a constant coefficient ``c = cs``."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CS
 from .base import ControlLaw, register
 

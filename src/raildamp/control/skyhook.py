@@ -1,6 +1,6 @@
 """Skyhook (SH) control, continuous form (paper Eq. 4)."""
 
-from ..simulate._jit import jit
+from .._jit import jit
 from ._layout import P_CMAX, P_CMIN, P_CSKY, clip
 from .base import ControlLaw, register
 

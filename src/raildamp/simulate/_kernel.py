@@ -18,7 +18,7 @@ import numba
 import numpy as np
 
 from ..control._dispatch import USES_ACCELERATION, evaluate_lanes
-from ._jit import jit, parallel_jit, prange
+from .._jit import jit, parallel_jit, prange
 
 # -- status codes ------------------------------------------------------------------------
 STATUS_OK = 0

@@ -246,3 +246,47 @@ def _json_default(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     return str(obj)
+
+
+def concat_rows(results: "list[SimulationResult]") -> SimulationResult:
+    """Stack the controllers (rows) of results that share the same cases and settings."""
+    first = results[0]
+    for r in results[1:]:
+        if r.raw.shape[1] != first.raw.shape[1] or r.settings != first.settings:
+            from ..errors import SimulationError
+
+            raise SimulationError("can only stack results with the same cases and settings")
+    hist = None
+    if all(r.history is not None for r in results):
+        hist = np.concatenate([r.history for r in results])
+    prov = dict(first.provenance)
+    for key in ("wall_time_s", "kernel_time_s", "scenario_steps"):
+        prov[key] = sum(r.provenance.get(key, 0) for r in results)
+    return SimulationResult(
+        laws=sum((r.laws for r in results), ()),
+        labels=sum((r.labels for r in results), ()),
+        case_labels=first.case_labels,
+        raw=np.concatenate([r.raw for r in results]),
+        final_state=np.concatenate([r.final_state for r in results]),
+        history=hist,
+        settings=first.settings,
+        parameters=sum((r.parameters for r in results), ()),
+        provenance=prov,
+        end_step=first.end_step,
+    )
+
+
+def select_rows(result: SimulationResult, rows: "list[int]") -> SimulationResult:
+    """A result holding only the given controller rows, in that order."""
+    import dataclasses
+
+    rows = list(rows)
+    return dataclasses.replace(
+        result,
+        laws=tuple(result.laws[i] for i in rows),
+        labels=tuple(result.labels[i] for i in rows),
+        raw=result.raw[rows],
+        final_state=result.final_state[rows],
+        history=None if result.history is None else result.history[rows],
+        parameters=tuple(result.parameters[i] for i in rows),
+    )

@@ -23,7 +23,7 @@ __all__ = ["jit", "parallel_jit", "prange", "numba", "cache_dir"]
 
 prange = numba.prange
 
-_PACKAGE = Path(__file__).resolve().parent.parent
+_PACKAGE = Path(__file__).resolve().parent
 _COMPILED_PACKAGES = ("control", "simulate")
 
 
