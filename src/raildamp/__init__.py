@@ -1,1 +1,26 @@
-from ._version import __version__
+"""raildamp: semi-active suspension control of railway vehicles.
+
+The pieces, each in its own package: :mod:`~raildamp.models` (what moves),
+:mod:`~raildamp.parameters` (the numbers), :mod:`~raildamp.control` (the laws),
+:mod:`~raildamp.excitation` (the inputs), :mod:`~raildamp.simulate` (the engine and its
+one entry point), :mod:`~raildamp.metrics`, :mod:`~raildamp.studies`,
+:mod:`~raildamp.plotting` and :mod:`~raildamp.cli`.
+
+>>> import raildamp as rd
+>>> result = rd.simulate(["passive", "sh"], rd.SteppedSine([1.5, 14.6]), duration=20.0)
+>>> result.transmissibility.shape
+(2, 2)
+"""
+
+from ._version import __version__ as __version__
+from .control import PAPER_LAWS as PAPER_LAWS, UserLaw as UserLaw, get_law as get_law
+from .control import list_laws as list_laws
+from .errors import RaildampError as RaildampError
+from .excitation import Chirp as Chirp, SampledInput as SampledInput
+from .excitation import SteppedSine as SteppedSine, frequency_grid as frequency_grid
+from .models import QuarterLateralModel as QuarterLateralModel
+from .parameters import ParameterSet as ParameterSet, load_parameters as load_parameters
+from .parameters import shiao_huynh_2024 as shiao_huynh_2024
+from .simulate import Controller as Controller, SimulationResult as SimulationResult
+from .simulate import simulate as simulate
+from .studies import run_sweep as run_sweep

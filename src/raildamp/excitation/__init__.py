@@ -1,4 +1,16 @@
-"""Excitations: the inputs ``yw(t)`` at the wheel/rail contact."""
+"""Excitations: the inputs ``yw(t)`` at the wheel/rail contact.
+
+Harmonic inputs (:class:`SteppedSine`, :class:`Chirp`), arbitrary histories
+(:class:`SampledInput`), and track irregularity: spectra (:func:`get_spectrum`) and their
+synthesis at speed (:func:`synthesize_irregularity`).
+"""
 
 from .sampled import SampledInput as SampledInput
 from .sine import Chirp as Chirp, SteppedSine as SteppedSine, frequency_grid as frequency_grid
+from .spectra import get_spectrum as get_spectrum, list_spectra as list_spectra
+from .track import (
+    TrackIrregularity as TrackIrregularity,
+    read_irregularity_csv as read_irregularity_csv,
+    speed_kmh_to_m_s as speed_kmh_to_m_s,
+    synthesize_irregularity as synthesize_irregularity,
+)

@@ -1,0 +1,149 @@
+"""Shared pieces of the subcommands: number parsing, parameter options, progress, output."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+from ..errors import ConfigError, ParameterError
+from ..parameters import ParameterSet, load_parameters
+
+__all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
+           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
+
+
+def number(text: str) -> float:
+    """argparse type: a finite float, with a clear message for text."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def positive_number(text: str) -> float:
+    value = number(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive whole number, got {text!r}")
+    return value
+
+
+def number_list(text: str) -> tuple[float, ...]:
+    """argparse type: comma-separated numbers, e.g. ``1,3,6,8``."""
+    parts = [p.strip() for p in text.split(",")]
+    if not parts or any(p == "" for p in parts):
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
+    return tuple(number(p) for p in parts)
+
+
+_LAW_OPTIONS = (
+    # (flag, field, type, help)
+    ("--alpha", "alpha", number_list, "new SH contribution coefficients, one per region (default 1,3,6,8)"),
+    ("--alpha-thresholds", "alpha_thresholds_m_s", number_list,
+     "new SH carbody-speed thresholds [m/s] (default 0.0075,0.025,0.1)"),
+    ("--beta", "beta", number_list, "new DV coefficients, one per region (default 1,1.25,1.5,1.75,2)"),
+    ("--beta-thresholds", "beta_thresholds_m_s", number_list,
+     "new DV carbody-speed thresholds [m/s] (default 0.0075,0.025,0.05,0.1)"),
+    ("--fc", "fc_hz", positive_number, "SH–DV selector frequency [Hz] (default: SH/DV crossover)"),
+    ("--fcn", "fcn_hz", positive_number,
+     "new SH–DV selector frequency [Hz] (default: new SH/new DV crossover)"),
+    ("--fsa", "fsa_hz", positive_number, "SH–ADD selector frequency [Hz] (default 2)"),
+    ("--csky", "csky", number, "skyhook constant [N·s/m] (default 50000)"),
+    ("--cgnd", "cgnd", number, "groundhook constant [N·s/m] (default 50000)"),
+    ("--cmin", "cmin", number, "MR damper coefficient with no field [N·s/m] (default 3333)"),
+    ("--cmax", "cmax", number, "MR damper coefficient at full field [N·s/m] (default 50000)"),
+)
+
+
+def add_parameter_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("parameters (SI units; override --params)")
+    group.add_argument("--params", metavar="FILE.toml",
+                       help="parameter set (vehicle, damper, control); default: the paper's")
+    for flag, field, kind, text in _LAW_OPTIONS:
+        group.add_argument(flag, dest=field, type=kind, default=None, help=text)
+
+
+def resolve_parameters(args: argparse.Namespace) -> ParameterSet:
+    params = load_parameters(args.params) if getattr(args, "params", None) else ParameterSet()
+    changes = {field: getattr(args, field) for _, field, _, _ in _LAW_OPTIONS
+               if getattr(args, field, None) is not None}
+    return params.replace(**changes) if changes else params
+
+
+def add_simulation_options(parser: argparse.ArgumentParser, *, duration: float = 100.0) -> None:
+    group = parser.add_argument_group("simulation")
+    group.add_argument("--duration", type=positive_number, default=duration,
+                       help=f"simulated time per scenario [s] (default {duration:g})")
+    group.add_argument("--dt", type=positive_number, default=1e-3,
+                       help="fixed RK4 step [s] (default 0.001)")
+    group.add_argument("--evaluation", default="stage",
+                       help="stage (law at every RK4 stage, default) or sampled (held over "
+                            "each controller period)")
+    group.add_argument("--controller-period", type=positive_number, default=None,
+                       help="controller period for --evaluation sampled [s] (default dt)")
+    group.add_argument("--settle", type=number, default=0.0,
+                       help="time left out of the metrics [s] (default 0: whole window)")
+
+
+def simulation_kwargs(args: argparse.Namespace) -> dict:
+    from ..simulate import EVALUATION_MODES
+    from ..errors import did_you_mean
+
+    if args.evaluation not in EVALUATION_MODES:
+        raise ParameterError(str(did_you_mean(args.evaluation, EVALUATION_MODES,
+                                              what="evaluation mode")))
+    period = args.controller_period
+    if period is not None and args.evaluation != "sampled":
+        raise ConfigError("--controller-period needs --evaluation sampled")
+    return dict(duration=args.duration, dt=args.dt, evaluation=args.evaluation,
+                controller_period=period, settle=args.settle)
+
+
+def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":
+    """A tqdm bar on stderr when it is a terminal (or ``enabled``), else a no-op."""
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    return _Progress(description, enabled)
+
+
+class _Progress:
+    def __init__(self, description: str, enabled: bool):
+        self._bar = None
+        self._description = description
+        self._enabled = enabled
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self._enabled:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc=self._description, unit="scen", leave=False,
+                             file=sys.stderr)
+        self._bar.total = total
+        self._bar.n = done
+        self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,47 @@
+"""``raildamp info``: the model, its natural frequencies and its modes."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import add_parameter_options, resolve_parameters
+
+HELP = "print the model, its natural frequencies and modes"
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("info", help=HELP, description=HELP)
+    add_parameter_options(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import __version__
+    from ..models import QuarterLateralModel
+
+    params = resolve_parameters(args)
+    v, d = params.vehicle, params.damper
+    model = QuarterLateralModel(v)
+    print(f"raildamp {__version__}: 2-DOF lateral quarter vehicle (Shiao & Huynh 2024, Eq. 1)")
+    print("  mc·ÿ1 + ks·(y1 − y2) + c·(ẏ1 − ẏ2) = 0")
+    print("  mb·ÿ2 − ks·(y1 − y2) − c·(ẏ1 − ẏ2) + kp·(y2 − yw) = 0")
+    print(f"parameters ({params.source}):")
+    print(f"  carbody mass mc        {v.carbody_mass:>12g} kg")
+    print(f"  bogie mass mb          {v.bogie_mass:>12g} kg")
+    print(f"  secondary stiffness ks {v.secondary_stiffness:>12g} N/m")
+    print(f"  secondary damping cs   {v.secondary_damping:>12g} N·s/m (passive)")
+    print(f"  primary stiffness kp   {v.primary_stiffness:>12g} N/m")
+    print(f"  MR damper cmin, cmax   {d.cmin:>12g}, {d.cmax:g} N·s/m")
+    fc, fb = model.uncoupled_frequencies_hz()
+    print("uncoupled natural frequencies (Eq. 3):")
+    print(f"  carbody sqrt(ks/mc)/2π = {fc:.4f} Hz   bogie sqrt(kp/mb)/2π = {fb:.4f} Hz")
+    print("coupled undamped modes (K φ = ω² M φ):")
+    for i, m in enumerate(model.undamped_modes(), 1):
+        print(f"  mode {i}: {m.frequency_hz:8.4f} Hz   shape (carbody, bogie) = "
+              f"({m.shape[0]:+.4f}, {m.shape[1]:+.4f})")
+    for label, c in (("passive cs", v.secondary_damping), ("cmin", d.cmin), ("cmax", d.cmax)):
+        print(f"damped modes with c = {label} = {c:g} N·s/m:")
+        for i, m in enumerate(model.damped_modes(c), 1):
+            print(f"  mode {i}: {m.frequency_hz:8.4f} Hz damped, {m.undamped_frequency_hz:8.4f} "
+                  f"Hz undamped, ζ = {m.damping_ratio:.4f}")
+    return 0

@@ -1,0 +1,88 @@
+"""``raildamp sweep``: transmissibility and RMS response over frequency."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import ParameterError
+from ._common import (add_parameter_options, add_simulation_options, number_list,
+                      positive_int, positive_number, progress_bar, resolve_parameters,
+                      simulation_kwargs)
+
+HELP = "frequency sweep (stepped sine) of one or more laws"
+DESCRIPTION = """\
+Stepped-sine sweep: one run per frequency with yw = A·sin(2πft) from rest, metrics over the
+run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
+rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
+(.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
+component laws, reported on stderr.
+
+example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--law", action="append", default=None, metavar="LAW",
+                   help="law to run (repeatable), or 'all' for the paper's seven "
+                        "(passive sh dv sh-dv new-sh new-dv new-sh-dv); see 'raildamp laws'")
+    grid = p.add_argument_group("frequencies")
+    grid.add_argument("--freqs", type=number_list, default=None, metavar="F1,F2,...",
+                      help="explicit frequencies [Hz]")
+    grid.add_argument("--fmin", type=positive_number, default=0.1, help="[Hz] (default 0.1)")
+    grid.add_argument("--fmax", type=positive_number, default=20.0, help="[Hz] (default 20)")
+    grid.add_argument("--count", type=positive_int, default=200, help="(default 200)")
+    grid.add_argument("--log", action="store_true", help="log-spaced grid (default linear)")
+    p.add_argument("--amplitude", type=positive_number, default=0.005,
+                   help="input amplitude [m] (default 0.005)")
+    add_simulation_options(p)
+    add_parameter_options(p)
+    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
+    p.set_defaults(run=run)
+
+
+def expand_laws(names) -> list[str]:
+    from ..control import PAPER_LAWS, get_law
+
+    out: list[str] = []
+    for name in names or ["all"]:
+        for part in name.split(","):
+            part = part.strip().lower()
+            items = PAPER_LAWS if part == "all" else (get_law(part).name,)
+            out.extend(i for i in items if i not in out)
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..excitation import frequency_grid
+    from ..studies import run_sweep
+
+    laws = expand_laws(args.law)
+    if args.freqs is not None:
+        freqs = np.array(args.freqs)
+        if np.any(freqs <= 0):
+            raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
+    else:
+        freqs = frequency_grid(args.fmin, args.fmax, args.count, log=args.log)
+    if args.out and not args.out.lower().endswith((".csv", ".json")):
+        raise ParameterError(f"--out must end in .csv or .json, got {args.out!r}")
+    params = resolve_parameters(args)
+    sim = simulation_kwargs(args)
+    with progress_bar("sweep") as bar:
+        sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude, progress=bar, **sim)
+    for c in sweep.crossovers:
+        print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
+              f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
+              f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
+    prov = sweep.result.provenance
+    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
+          f"{prov['wall_time_s']:.2f} s", file=sys.stderr)
+    if args.out:
+        sweep.save(args.out)
+    else:
+        sys.stdout.write(sweep.result.to_csv_text())
+    return 0
