@@ -27,7 +27,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import integrate
 
 from ..errors import ParameterError, did_you_mean
 
@@ -108,6 +107,8 @@ class TrackSpectrum:
         return _TWO_PI * self.psd(_TWO_PI * n)
 
     def variance(self, omega_min_rad_m: float, omega_max_rad_m: float) -> float:
+
+        from scipy import integrate  # lazy: keeps `import raildamp` fast
         """Band variance ∫ S(Ω) dΩ between the two limits [rad/m] (numerical quadrature).
 
         Subclasses override this with a closed form. ``omega_max_rad_m`` may be ``inf``.
@@ -119,6 +120,8 @@ class TrackSpectrum:
         lo_eff = max(lo, hi * 1e-12)
 
         def integrand(u):
+
+            from scipy import integrate  # lazy: keeps `import raildamp` fast
             om = math.exp(u)
             return float(self.psd(om)) * om
 

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
 
 from ..errors import ConfigError, ParameterError, did_you_mean
 from .spectra import TrackSpectrum, get_spectrum
@@ -324,6 +323,7 @@ class TrackIrregularity:
         S(Ω) = S(n)/(2π) at Ω = 2πn. Needs a uniform grid. Default ``nperseg``: the largest
         power of two <= N/8 (at least 256, at most N).
         """
+        from scipy import signal  # lazy: keeps `import raildamp` fast
         step = _uniform_step(self.position_m)
         if step is None:
             raise ParameterError("welch_psd needs uniformly spaced positions; resample first")
