@@ -409,14 +409,15 @@ def build_user_batch_kernel(user_kernel):
 
     The user's coefficient is clipped to ``[p[0], p[1]] = [cmin, cmax]`` (NaN → cmin).
     """
-    from ..control._layout import clip
-
     disabled = numba.config.DISABLE_JIT
 
     def user_evaluate(law_id, z, d, vr, v_body, a_body, p, c, n):
+        # clip written out: calling the cached `clip` from this dynamic function would
+        # store a cache entry that later processes cannot load
         for i in range(n):
-            z[c + i] = clip(user_kernel(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p),
-                            p[0], p[1])
+            x = user_kernel(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
+            x = x if x > p[0] else p[0]
+            z[c + i] = x if x < p[1] else p[1]
 
     if disabled:
         block = _rebind(run_block, evaluate_lanes=user_evaluate, USES_ACCELERATION=(-1,))
