@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 from ..errors import ParameterError
 from ._common import (add_parameter_options, add_simulation_options, number_list,
@@ -72,15 +73,15 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--out must end in .csv or .json, got {args.out!r}")
     params = resolve_parameters(args)
     sim = simulation_kwargs(args)
+    t0 = time.perf_counter()
     with progress_bar("sweep") as bar:
         sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude, progress=bar, **sim)
     for c in sweep.crossovers:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
-    prov = sweep.result.provenance
     print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
-          f"{prov['wall_time_s']:.2f} s", file=sys.stderr)
+          f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
     if args.out:
         sweep.save(args.out)
     else:
