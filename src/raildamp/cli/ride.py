@@ -1,0 +1,151 @@
+"""``raildamp ride``: ride comfort of the laws at speed on a random (or measured) track."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import ConfigError, ParameterError
+from ._common import (add_parameter_options, number, number_list, positive_int,
+                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
+
+HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
+DESCRIPTION = """\
+Drive the quarter model with yw(t) = alignment(V·t) on one seeded track for every law and
+speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.s., ISO
+2631-1 W_d-weighted r.m.s., Sperling W_z (lateral), and the EN 12299 lateral term of N_MV,
+6·a_YP95 (partial: a lateral model has no x and z terms). Prints CSV (law, speed_kmh,
+rms_acceleration_m_s2, wd_rms_m_s2, sperling_wz, en12299_lateral, then extras) to stdout, or
+writes --out FILE (.csv or .json); on stderr the best law per index and speed. --track is a
+spectrum name or a CSV file `position_m,alignment_m` (band-limited to the wavelength window).
+
+example: raildamp ride --law all --track german-low --speed-kmh 160,250,350 --duration 120 \\
+             --seed 1 --out ride.csv --plot
+"""
+
+_INDICES = ("rms_acceleration_m_s2", "wd_rms_m_s2", "sperling_wz", "en12299_lateral")
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("ride", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--law", action="append", default=None, metavar="LAW",
+                   help="law to run (repeatable or comma-separated), or 'all' for the paper's "
+                        "seven (default); see 'raildamp laws'")
+    trk = p.add_argument_group("track")
+    trk.add_argument("--track", default="german-low", metavar="NAME|FILE.csv",
+                     help="spectrum (german-low, german-high, china-hsr, fra-1 ... fra-6; "
+                          "default german-low) or a measured CSV position_m,alignment_m")
+    trk.add_argument("--speed-kmh", type=number_list, default=(200.0,), metavar="V1,V2,...",
+                     help="speeds [km/h] > 0 (default 200)")
+    trk.add_argument("--seed", type=int, default=None,
+                     help="random seed >= 0 of the synthesis (default: fresh entropy, "
+                          "recorded)")
+    trk.add_argument("--method", default="cosines", help="cosines (default) or ifft")
+    trk.add_argument("--components", type=positive_int, default=4000, metavar="N",
+                     help="number of cosines (default 4000)")
+    trk.add_argument("--wavelength-min", type=number, default=1.0, metavar="M",
+                     help="shortest wavelength [m] (default 1)")
+    trk.add_argument("--wavelength-max", type=number, default=120.0, metavar="M",
+                     help="longest wavelength [m] (default 120)")
+    sim = p.add_argument_group("simulation")
+    sim.add_argument("--duration", type=positive_number, default=120.0,
+                     help="simulated time per scenario [s] (default 120)")
+    sim.add_argument("--dt", type=positive_number, default=1e-3,
+                     help="fixed RK4 step [s] (default 0.001; < 0.005 for W_d)")
+    sim.add_argument("--evaluation", default="stage",
+                     help="stage (default) or sampled (held over each controller period)")
+    sim.add_argument("--controller-period", type=positive_number, default=None,
+                     help="controller period for --evaluation sampled [s] (default dt)")
+    sim.add_argument("--settle", type=number, default=10.0,
+                     help="initial time left out of every metric [s] (default 10)")
+    add_parameter_options(p)
+    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
+    p.add_argument("--plot", nargs="?", const="", default=None, metavar="FILE",
+                   help="figure of comfort against speed per law (.png, .pdf or .svg; "
+                        "default: --out with .png)")
+    p.set_defaults(run=run)
+
+
+def _track_argument(text: str):
+    """A spectrum name, or a CSV profile if the text names a file or ends in .csv."""
+    import os
+
+    from ..excitation.spectra import get_spectrum, list_spectra
+    from ..excitation.track import read_irregularity_csv
+    from ..errors import UnknownNameError, did_you_mean
+
+    if text.lower().endswith(".csv") or os.path.sep in text or os.path.isfile(text):
+        return read_irregularity_csv(text)
+    try:
+        return get_spectrum(text, "alignment")
+    except UnknownNameError:
+        raise did_you_mean(text, list_spectra(component="alignment"),
+                           what="track spectrum (or CSV file)") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..excitation.track import TrackIrregularity
+    from ..studies.ride import run_ride
+    from .sweep import expand_laws
+    from .track import figure_bytes, plot_path, require_matplotlib, write_bytes_atomic
+
+    laws = expand_laws(args.law)
+    speeds = np.asarray(args.speed_kmh, dtype=float)
+    if np.any(speeds <= 0):
+        raise ParameterError(f"--speed-kmh must be > 0, got {','.join(f'{v:g}' for v in speeds)}")
+    lo, hi = args.wavelength_min, args.wavelength_max
+    if not (lo > 0 and hi > 0):
+        raise ParameterError(f"wavelengths must be > 0, got --wavelength-min {lo:g} "
+                             f"--wavelength-max {hi:g}")
+    if hi <= lo:
+        raise ParameterError(f"inverted wavelength window: --wavelength-min {lo:g} >= "
+                             f"--wavelength-max {hi:g}")
+    if args.out and not args.out.lower().endswith((".csv", ".json")):
+        raise ConfigError(f"--out must end in .csv or .json, got {args.out!r}")
+    plot = plot_path(args.plot, args.out)
+    if plot:
+        require_matplotlib()
+    track = _track_argument(args.track)
+    if isinstance(track, TrackIrregularity) and args.seed is not None:
+        raise ConfigError("--seed applies to a synthesized track, not to a CSV profile")
+    params = resolve_parameters(args)
+    sim = simulation_kwargs(args)
+    with progress_bar("ride") as bar:
+        result = run_ride(laws, speeds, track=track, params=params, seed=args.seed,
+                          method=args.method, n_components=args.components,
+                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar, **sim)
+    figure = None
+    if plot:
+        from ..plotting.ride import plot_comfort_vs_speed
+
+        fig, _ = plot_comfort_vs_speed(result)
+        figure = figure_bytes(fig, plot)
+    if args.out:
+        result.save(args.out)
+    else:
+        sys.stdout.write(result.to_csv_text())
+    if figure is not None:
+        write_bytes_atomic(plot, figure)
+
+    t = result.settings["track"]
+    for key, info in result.selector_frequencies.items():
+        print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
+              file=sys.stderr)
+    print(f"track {t['track_spectrum'] or args.track} ({t['track_method']}, seed "
+          f"{t['track_seed']}, λ {lo:g}-{hi:g} m, rms {t['track_rms_m'] * 1e3:.3g} mm over "
+          f"{t['track_length_m']:.6g} m)", file=sys.stderr)
+    if len(laws) > 1:
+        for metric in _INDICES:
+            for w in result.winners(metric):
+                line = (f"{w['speed_kmh']:g} km/h {metric}: best {w['best']} "
+                        f"{w['value']:.4g}, {w['margin_pct']:.1f}% below {w['runner_up']}")
+                if "vs_baseline_pct" in w and w["best"] != "passive":
+                    line += f", {w['vs_baseline_pct']:.1f}% below passive"
+                print(line, file=sys.stderr)
+    prov = result.provenance
+    print(f"{len(laws)} laws × {speeds.size} speeds × {args.duration:g} s: "
+          f"{prov['wall_time_s']:.2f} s" + (f"; plot: {plot}" if plot else ""), file=sys.stderr)
+    return 0
