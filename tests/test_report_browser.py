@@ -1,0 +1,81 @@
+"""Open report.html in a real headless browser: every image loads, the claims table is there.
+
+Needs Debian's ``chromium`` (``.ci/run`` installs it). Skipped when it is missing, except
+under CI (``CI=true``), where a missing browser is a failure.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+
+import pytest
+
+from raildamp.studies.claims import CLAIMS
+from raildamp.studies.report import FIGURES, write_report
+from raildamp.studies.reproduce import DEFAULT_VARIANTS, StudySettings, run_reproduction
+
+pytestmark = pytest.mark.browser
+
+TINY_GRID = (0.3, 0.6, 0.9, 1.2, 1.3, 1.4, 1.5, 1.6, 1.7, 1.8, 1.9, 2.0, 2.2, 2.5, 3.0, 4.0,
+             5.0, 6.2, 6.6, 7.0, 10.0, 14.0, 14.6, 16.0, 20.0)
+
+#: Appended to a copy of the report: after "load", count the images that decoded and the rows
+#: of the claims table, and leave the counts in the DOM for --dump-dom.
+PROBE = """<script>
+window.addEventListener("load", function () {
+  var imgs = document.images, ok = 0;
+  for (var i = 0; i < imgs.length; i++) {
+    if (imgs[i].complete && imgs[i].naturalWidth > 0 && imgs[i].naturalHeight > 0) ok++;
+  }
+  var m = document.createElement("div");
+  m.id = "raildamp-probe";
+  m.setAttribute("data-images", imgs.length);
+  m.setAttribute("data-loaded", ok);
+  var t = document.getElementById("claims");
+  m.setAttribute("data-claims-table", t && t.tagName === "TABLE" ? "yes" : "no");
+  m.setAttribute("data-claims-rows", t ? t.querySelectorAll("tbody tr").length : 0);
+  document.body.appendChild(m);
+});
+</script>"""
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("chromium is not installed; CI must install it (.ci/run)")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    return path
+
+
+def test_report_opens_in_headless_chromium(tmp_path):
+    browser = _chromium()
+    settings = StudySettings(mode="custom", frequency_hz=TINY_GRID, duration=10.0,
+                             variants=(DEFAULT_VARIANTS[0], DEFAULT_VARIANTS[3]),
+                             history_window_s=0.2)
+    repro = run_reproduction(settings=settings)
+    out = tmp_path / "report"
+    write_report(repro, out, formats=("png",))
+    html = (out / "report.html").read_text("utf-8")
+    probe_page = tmp_path / "probe.html"
+    probe_page.write_text(html.replace("</body>", PROBE + "\n</body>"), encoding="utf-8")
+
+    with tempfile.TemporaryDirectory() as profile:
+        proc = subprocess.run(
+            [browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+             "--no-first-run", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", "--disable-dev-shm-usage", f"--user-data-dir={profile}",
+             "--virtual-time-budget=10000", "--dump-dom", probe_page.as_uri()],
+            capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    m = re.search(r'<div id="raildamp-probe"([^>]*)>', proc.stdout)
+    assert m, "the probe did not run: " + proc.stdout[-500:] + proc.stderr[-1000:]
+    attrs = dict(re.findall(r'data-([a-z-]+)="([^"]*)"', m.group(1)))
+    assert int(attrs["images"]) == len(FIGURES)
+    assert attrs["loaded"] == attrs["images"]
+    assert attrs["claims-table"] == "yes"
+    assert int(attrs["claims-rows"]) == len(CLAIMS)
