@@ -107,12 +107,12 @@ class TrackSpectrum:
         return _TWO_PI * self.psd(_TWO_PI * n)
 
     def variance(self, omega_min_rad_m: float, omega_max_rad_m: float) -> float:
-
-        from scipy import integrate  # lazy: keeps `import raildamp` fast
         """Band variance ∫ S(Ω) dΩ between the two limits [rad/m] (numerical quadrature).
 
         Subclasses override this with a closed form. ``omega_max_rad_m`` may be ``inf``.
         """
+        from scipy import integrate  # lazy: keeps `import raildamp` fast
+
         lo, hi = self._check_band(omega_min_rad_m, omega_max_rad_m)
         if math.isinf(hi):
             return float(integrate.quad(self.psd, lo, hi, limit=400)[0])
@@ -120,8 +120,6 @@ class TrackSpectrum:
         lo_eff = max(lo, hi * 1e-12)
 
         def integrand(u):
-
-            from scipy import integrate  # lazy: keeps `import raildamp` fast
             om = math.exp(u)
             return float(self.psd(om)) * om
 
