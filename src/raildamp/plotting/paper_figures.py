@@ -232,12 +232,12 @@ def regions_figure(frequency_hz, passive_velocity_m_s, thresholds_m_s: Sequence[
 def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
                            frequency_hz: float, cmin: float, cmax: float,
                            notes: Mapping[str, str] | None = None):
-    """Damping coefficient, damper force and carbody acceleration over a few periods.
+    """Damping coefficient, relative velocity and carbody acceleration over a few periods.
 
     Parameters
     ----------
     histories : mapping of law name to signals
-        Each with ``time_s``, ``c_n_s_m``, ``force_n``, ``a1_m_s2`` (same time base).
+        Each with ``time_s``, ``c_n_s_m``, ``vr_m_s``, ``a1_m_s2`` (same time base).
     frequency_hz : float
         Excitation frequency of the run [Hz] (for the title).
     cmin, cmax : float
@@ -258,7 +258,7 @@ def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
             kw = dict(color=st["color"], linestyle=st["linestyle"], linewidth=1.2,
                       label=law_label(law))
             axes[0].plot(h["time_s"], np.asarray(h["c_n_s_m"]) / 1e3, **kw)
-            axes[1].plot(h["time_s"], np.asarray(h["force_n"]) / 1e3, **kw)
+            axes[1].plot(h["time_s"], h["vr_m_s"], **kw)
             axes[2].plot(h["time_s"], h["a1_m_s2"], **kw)
         for c, name in ((cmin, "$c_{min}$"), (cmax, "$c_{max}$")):
             axes[0].axhline(c / 1e3, color="#777777", linewidth=0.8, linestyle=":")
@@ -266,10 +266,11 @@ def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
                              xytext=(3, 0), textcoords="offset points", va="center", fontsize=8)
         axes[0].set_ylabel("$c$ [kN·s/m]")
         axes[0].set_ylim(0, cmax / 1e3 * 1.08)
-        axes[1].set_ylabel("$c\\,(\\dot{y}_1-\\dot{y}_2)$ [kN]")
+        axes[1].set_ylabel("$\\dot{y}_1-\\dot{y}_2$ [m/s]")
         axes[2].set_ylabel("$\\ddot{y}_1$ [m/s²]")
         axes[2].set_xlabel("time $t$ [s]")
-        names = ("damping coefficient", "damper force", "carbody acceleration")
+        names = ("damping coefficient", "relative velocity across the damper",
+                 "carbody acceleration")
         for k, ax in enumerate(axes):
             ax.set_title(f"({'abc'[k]}) {names[k]}", loc="left", fontsize=9)
         fig.align_ylabels(axes)

@@ -311,12 +311,12 @@ _EXPLAIN_4C = (
     "below passive's there and shows a local peak only. The paper's 'worse' may refer to its "
     "RMS figures, another window, or the open points of spec §3.")
 _EXPLAIN_5B = (
-    "New DV's RMS displacement exceeds DV's at a few grid frequencies (listed in the numbers). "
-    "Near the bogie mode β > 1 raises the coefficient while d·vr < 0, which couples carbody and "
-    "bogie more strongly; at low frequency the speed regions switch within each cycle. Where "
-    "and whether this happens depends on the unknown β1…β5 and on the region variable "
-    "(instantaneous |ẏ1|, spec §3/§7); the paper's 'every frequency' is read off its Fig. 7 at "
-    "plot resolution.")
+    "New DV's RMS displacement exceeds DV's at a few grid frequencies (listed in the numbers), "
+    "by a few per cent. β > 1 raises the coefficient while d·vr < 0, i.e. more force through "
+    "the damper in those parts of the cycle, which need not lower the carbody displacement at "
+    "every frequency. Where and whether this happens depends on the unknown β1…β5 and on the "
+    "region variable (instantaneous |ẏ1|, spec §3/§7); the paper's 'every frequency' is read "
+    "off its Fig. 7 at plot resolution, where differences of a few per cent do not show.")
 _EXPLAIN_TRANSIENT = (
     "Low-frequency values include the start-up transient of the whole-window RMS (spec §6: about "
     "1.5 instead of 1.0 at 0.1 Hz); the sensitivity section shows the claim with a settling time "

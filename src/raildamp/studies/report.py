@@ -397,19 +397,17 @@ def _make_figures(repro: Reproduction, *, log_frequency: bool, data: _FigureData
 
     ctl = p.control
     yield "fig2", regions("fig2", "α", "new-sh", ctl.alpha_thresholds_m_s, ctl.alpha, "T")
-    yield "fig3", trans("fig3", "sh", "Transmissibility: passive, SH and new SH (cf. paper Fig. 3)")
-    yield "fig4", rms("fig4", "sh", "RMS carbody response: passive, SH and new SH (cf. Fig. 4)")
+    yield "fig3", trans("fig3", "sh", "Transmissibility, SH group (cf. paper Fig. 3)")
+    yield "fig4", rms("fig4", "sh", "RMS carbody response, SH group (cf. paper Fig. 4)")
     yield "fig5", regions("fig5", "β", "new-dv", ctl.beta_thresholds_m_s, ctl.beta, "L")
-    yield "fig6", trans("fig6", "dv", "Transmissibility: passive, DV and new DV (cf. paper Fig. 6)")
-    yield "fig7", rms("fig7", "dv", "RMS carbody response: passive, DV and new DV (cf. Fig. 7)")
-    yield "fig8", trans("fig8", "mixed", "Transmissibility: passive, mixed SH–DV and new mixed "
-                        "SH–DV (cf. paper Fig. 8)")
-    yield "fig9", rms("fig9", "mixed", "RMS carbody response: passive, mixed SH–DV and new "
-                      "mixed SH–DV (cf. Fig. 9)")
+    yield "fig6", trans("fig6", "dv", "Transmissibility, DV group (cf. paper Fig. 6)")
+    yield "fig7", rms("fig7", "dv", "RMS carbody response, DV group (cf. paper Fig. 7)")
+    yield "fig8", trans("fig8", "mixed", "Transmissibility, mixed SH–DV group (cf. paper Fig. 8)")
+    yield "fig9", rms("fig9", "mixed", "RMS carbody response, mixed SH–DV group (cf. paper Fig. 9)")
 
     hist = repro.history
     for law, h in hist.items():
-        for panel, name, unit in (("a", "c_n_s_m", "N·s/m"), ("b", "force_n", "N"),
+        for panel, name, unit in (("a", "c_n_s_m", "N·s/m"), ("b", "vr_m_s", "m/s"),
                                   ("c", "a1_m_s2", "m/s²")):
             data.series("damping", panel, law, law, "time_s", "s", h["time_s"], name, unit,
                         h[name])
@@ -469,10 +467,14 @@ def _region_shares(speed: np.ndarray, thresholds: Sequence[float]) -> np.ndarray
 def _history_stats(repro: Reproduction, law: str) -> dict[str, float]:
     h = repro.history[law]
     cmin = repro.params.damper.cmin
+    def rms(x):
+        return float(np.sqrt(np.mean(np.asarray(x) ** 2)))
+
     return {"mean_c": float(np.mean(h["c_n_s_m"])),
             "at_cmin": float(np.mean(np.isclose(h["c_n_s_m"], cmin, rtol=1e-9, atol=1e-6))),
-            "rms_a1": float(np.sqrt(np.mean(h["a1_m_s2"] ** 2))),
-            "rms_force": float(np.sqrt(np.mean(h["force_n"] ** 2)))}
+            "rms_a1": rms(h["a1_m_s2"]), "rms_force": rms(h["force_n"]),
+            "rms_vr": rms(h["vr_m_s"]), "rms_stroke": rms(h["stroke_m"]),
+            "rms_spring": rms(h["spring_force_n"])}
 
 
 def _history_note(repro: Reproduction, law: str) -> str:
@@ -685,13 +687,19 @@ def _captions(repro: Reproduction) -> dict[str, str]:
                 f"mixed SH–DV (fcn = {c.fcn_hz:.3f} Hz).",
         "fig9": "RMS carbody displacement, velocity and acceleration of passive, mixed SH–DV "
                 "and new mixed SH–DV.",
-        "damping": f"Damping coefficient c(t), damper force and carbody acceleration of SH and "
-                   f"new SH over the last {s.history_window_s:g} s of the "
-                   f"{s.history_frequency_hz:g} Hz run.",
+        "damping": f"Damping coefficient c(t), relative velocity across the damper and "
+                   f"carbody acceleration of SH and new SH over the last "
+                   f"{s.history_window_s:g} s of the {s.history_frequency_hz:g} Hz run.",
         "sensitivity": "Mixed SH–DV and new mixed SH–DV under stage (solid) and sampled "
                        "(dashed) evaluation, and the mixed-law group under the literal Eq. 2 "
                        "(√(∫ÿ1²/∫yw²), in s⁻²), where the bogie peak dominates the curve.",
     }
+
+
+def _trend(a: float, b: float) -> str:
+    if math.isclose(a, b, rel_tol=0.02):
+        return "stays about the same"
+    return "falls" if b < a else "rises"
 
 
 def _damping_text(repro: Reproduction) -> str:
@@ -700,16 +708,25 @@ def _damping_text(repro: Reproduction) -> str:
     h = repro.history["new-sh"]
     shares = _region_shares(h["v1_m_s"], p.alpha_thresholds_m_s)
     k = int(np.argmax(shares))
-    return (f"Why new SH works near the bogie mode: SH's coefficient is csky·ẏ1/vr, small "
-            f"whenever the relative velocity vr = ẏ1 − ẏ2 is large compared with the carbody's, "
-            f"as at {repro.settings.history_frequency_hz:g} Hz where the bogie moves most. Over "
-            f"this window SH's coefficient averages {sh['mean_c'] / 1e3:.1f} kN·s/m (at cmin "
-            f"{100 * sh['at_cmin']:.0f} % of the time). New SH multiplies csky by α; the "
-            f"carbody speed spends {100 * shares[k]:.0f} % of the window in region {k + 1} "
-            f"(α{k + 1} = {p.alpha[k]:g}), so its coefficient averages "
-            f"{new['mean_c'] / 1e3:.1f} kN·s/m, the damper force grows (RMS "
-            f"{sh['rms_force'] / 1e3:.2f} → {new['rms_force'] / 1e3:.2f} kN) and the carbody "
-            f"acceleration falls from {sh['rms_a1']:.2f} to {new['rms_a1']:.2f} m/s² RMS.")
+    f = repro.settings.history_frequency_hz
+    return (
+        f"What the figure shows at {f:g} Hz: SH's coefficient is csky·ẏ1/vr, small whenever "
+        f"the relative velocity vr = ẏ1 − ẏ2 is large compared with the carbody's, as near the "
+        f"bogie mode; over this window it averages {sh['mean_c'] / 1e3:.1f} kN·s/m and sits at "
+        f"cmin {100 * sh['at_cmin']:.0f} % of the time. New SH multiplies csky by α: the "
+        f"carbody speed spends {100 * shares[k]:.0f} % of the window in region {k + 1} "
+        f"(α{k + 1} = {p.alpha[k]:g}), so its coefficient averages "
+        f"{new['mean_c'] / 1e3:.1f} kN·s/m (at cmin {100 * new['at_cmin']:.0f} % of the time). "
+        f"The extra damping acts on the bogie mode: the RMS relative velocity "
+        f"{_trend(sh['rms_vr'], new['rms_vr'])} from {sh['rms_vr']:.2f} to "
+        f"{new['rms_vr']:.2f} m/s and the RMS suspension stroke from "
+        f"{1e3 * sh['rms_stroke']:.0f} to {1e3 * new['rms_stroke']:.0f} mm, so the secondary "
+        f"spring force on the carbody {_trend(sh['rms_spring'], new['rms_spring'])} "
+        f"({sh['rms_spring'] / 1e3:.0f} → {new['rms_spring'] / 1e3:.0f} kN RMS) while the "
+        f"damper force {_trend(sh['rms_force'], new['rms_force'])} "
+        f"({sh['rms_force'] / 1e3:.0f} → {new['rms_force'] / 1e3:.0f} kN RMS); the carbody "
+        f"acceleration {_trend(sh['rms_a1'], new['rms_a1'])} from {sh['rms_a1']:.2f} to "
+        f"{new['rms_a1']:.2f} m/s² RMS.")
 
 
 def _robustness_text(repro: Reproduction) -> str:

@@ -196,9 +196,9 @@ class Reproduction:
         The spec's default reading.
     variants : tuple of StudyRun
     history : dict
-        Law name -> signals (``time_s``, ``c_n_s_m``, ``v1_m_s``, ``vr_m_s``, ``a1_m_s2``,
-        ``force_n``) over the last ``history_window_s`` of the run at
-        ``history_frequency_hz``.
+        Law name -> signals (``time_s``, ``c_n_s_m``, ``v1_m_s``, ``vr_m_s``, ``stroke_m``,
+        ``a1_m_s2``, ``force_n`` (damper), ``spring_force_n``) over the last
+        ``history_window_s`` of the run at ``history_frequency_hz``.
     model : dict
         Natural frequencies (uncoupled, coupled) [Hz].
     timings : dict
@@ -240,11 +240,13 @@ class Reproduction:
 ProgressCallback = Callable[[str, int, int], None]
 
 
-def _signals(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+def _signals(history: dict[str, np.ndarray], params: ParameterSet) -> dict[str, np.ndarray]:
     vr = history["v1_m_s"] - history["v2_m_s"]
+    d = history["y1_m"] - history["y2_m"]
     return {"time_s": history["time_s"], "c_n_s_m": history["c_n_s_m"],
-            "v1_m_s": history["v1_m_s"], "vr_m_s": vr, "a1_m_s2": history["a1_m_s2"],
-            "force_n": history["c_n_s_m"] * vr}
+            "v1_m_s": history["v1_m_s"], "vr_m_s": vr, "stroke_m": d,
+            "a1_m_s2": history["a1_m_s2"], "force_n": history["c_n_s_m"] * vr,
+            "spring_force_n": params.vehicle.secondary_stiffness * d}
 
 
 def run_reproduction(params: ParameterSet | None = None, settings: StudySettings | None = None,
@@ -335,7 +337,7 @@ def run_reproduction(params: ParameterSet | None = None, settings: StudySettings
     first = simulate(hist_laws, exc, duration=lead, **sim)
     tail = simulate(hist_laws, exc, duration=settings.history_window_s, continue_from=first,
                     history_every=1, **sim)
-    history = {law: _signals(tail.history_of(law)) for law in hist_laws}
+    history = {law: _signals(tail.history_of(law), main.params) for law in hist_laws}
     finish("damping history", t0)
 
     model = QuarterLateralModel(params.vehicle)
