@@ -1,0 +1,206 @@
+"""``raildamp tune``: optimise a law's free parameters (CMA-ES or differential evolution)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import ConfigError, ParameterError
+from ._common import (add_parameter_options, add_simulation_options, number, number_list,
+                      positive_int, positive_number, resolve_parameters, simulation_kwargs)
+
+HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
+DESCRIPTION = """\
+Optimise the free parameters of one law within bounds: csky, the new SH gains α and the
+new DV gains β (monotone in carbody speed and >= 1 by construction), their region
+thresholds (--tune-thresholds), the selector frequency fc/fcn of a mixed law, and the
+others a law reads (cgnd, hybrid_weight, fsa). Each generation is one compiled batch
+(or one chunk per worker with --dask). The paper default is evaluated first.
+
+Writes to --out DIR: history.csv (every evaluation), summary.json (objective_default,
+objective_best, best parameters), best.toml (for sweep --params), convergence.png, and
+checkpoint.pkl after every generation: running the same command again continues from it,
+even after kill -9; a larger --budget extends a finished run.
+
+objectives: mean-transmissibility, max-transmissibility (over the frequency grid),
+rms-acceleration (carbody, over the grid; --weights per frequency), comfort (W_d-weighted
+RMS carbody acceleration on seeded German low-interference track at --speed-kmh).
+
+example: raildamp tune --law new-sh-dv --objective mean-transmissibility --budget 600 \\
+             --fmin 0.5 --fmax 20 --count 40 --out tuned-new-sh-dv
+"""
+
+
+def _bound(text: str) -> tuple[str, float, float]:
+    try:
+        name, rest = text.split("=", 1)
+        lo, hi = rest.split(":", 1)
+        return name.strip(), number(lo), number(hi)
+    except (ValueError, argparse.ArgumentTypeError):
+        raise argparse.ArgumentTypeError(f"expected NAME=LOW:HIGH, e.g. alpha=1:10, "
+                                         f"got {text!r}") from None
+
+
+def _names(text: str) -> tuple[str, ...]:
+    parts = tuple(p.strip() for p in text.split(",") if p.strip())
+    if not parts:
+        raise argparse.ArgumentTypeError("expected comma-separated parameter names")
+    return parts
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("tune", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--law", required=True, metavar="LAW", help="law to tune (see 'raildamp laws')")
+    p.add_argument("--objective", default="mean-transmissibility", metavar="OBJ",
+                   help="mean-transmissibility (default), max-transmissibility, "
+                        "rms-acceleration or comfort")
+    p.add_argument("--budget", type=positive_int, default=200,
+                   help="evaluations after the default one, whole generations (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
+    p.add_argument("--optimizer", default="cma", help="cma (CMA-ES, default) or de "
+                   "(scipy differential evolution)")
+    p.add_argument("--popsize", type=positive_int, default=None,
+                   help="evaluations per generation (default: CMA-ES 4+3·ln n, DE max(10, 2n))")
+    p.add_argument("--sigma0", type=positive_number, default=0.25,
+                   help="CMA-ES initial step, in the unit box (default 0.25)")
+    space = p.add_argument_group("search space")
+    space.add_argument("--vary", type=_names, default=None, metavar="NAMES",
+                       help="tune only these fields, e.g. alpha,beta,fcn_hz (default: every "
+                            "tunable field the law reads)")
+    space.add_argument("--tune-thresholds", action="store_true",
+                       help="also tune the velocity-region thresholds of α and β")
+    space.add_argument("--bound", type=_bound, action="append", default=None,
+                       metavar="NAME=LOW:HIGH",
+                       help="bounds of a field in SI units (repeatable); defaults: csky "
+                            "5e3:2e5, alpha 1:16, beta 1:4, thresholds 1e-4:0.5 m/s, "
+                            "fc_hz/fcn_hz 0.5:10")
+    grid = p.add_argument_group("frequencies (transmissibility and acceleration objectives)")
+    grid.add_argument("--freqs", type=number_list, default=None, metavar="F1,F2,...",
+                      help="explicit frequencies [Hz]")
+    grid.add_argument("--fmin", type=positive_number, default=0.5, help="[Hz] (default 0.5)")
+    grid.add_argument("--fmax", type=positive_number, default=20.0, help="[Hz] (default 20)")
+    grid.add_argument("--count", type=positive_int, default=40, help="(default 40)")
+    grid.add_argument("--log", action="store_true", help="log-spaced grid (default linear)")
+    grid.add_argument("--amplitude", type=positive_number, default=0.005,
+                      help="input amplitude [m] (default 0.005)")
+    grid.add_argument("--weights", type=number_list, default=None, metavar="W1,W2,...",
+                      help="rms-acceleration: one weight per frequency")
+    track = p.add_argument_group("comfort objective")
+    track.add_argument("--speed-kmh", type=positive_number, default=200.0,
+                       help="vehicle speed [km/h] (default 200)")
+    track.add_argument("--spectrum", default="german-low",
+                       help="track spectrum (default german-low)")
+    track.add_argument("--track-seed", type=int, default=0,
+                       help="seed of the track synthesis (default 0)")
+    track.add_argument("--tracks", type=positive_int, default=8,
+                       help="independent track sections averaged (default 8)")
+    add_simulation_options(p)
+    add_parameter_options(p)
+    opts = p.add_argument_group("run")
+    opts.add_argument("--out", metavar="DIR", default=None,
+                     help="output folder (default tune-LAW-OBJECTIVE)")
+    opts.add_argument("--restart", action="store_true",
+                     help="discard a checkpoint in --out instead of resuming it")
+    opts.add_argument("--dask", metavar="ADDRESS", default=None,
+                     help="'local' (LocalCluster of --workers processes) or a scheduler "
+                          "address tcp://host:port")
+    opts.add_argument("--workers", type=positive_int, default=2,
+                     help="workers of --dask local (default 2)")
+    opts.add_argument("--no-plot", action="store_true", help="skip convergence.png")
+    p.set_defaults(run=run)
+
+
+def build_config(args: argparse.Namespace):
+    """The :class:`~raildamp.studies.tune.TuneConfig` of parsed arguments (validated)."""
+    import numpy as np
+
+    from ..control import get_law
+    from ..excitation import frequency_grid
+    from ..studies.objectives import make_objective, simulation_settings
+    from ..studies.tune import TuneConfig, build_search_space
+
+    law = get_law(args.law).name
+    if args.freqs is not None:
+        freqs = np.array(args.freqs)
+        if np.any(freqs <= 0):
+            raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
+    else:
+        freqs = frequency_grid(args.fmin, args.fmax, args.count, log=args.log)
+    if args.seed < 0 or args.track_seed < 0:
+        raise ParameterError("seeds must be non-negative integers")
+    objective = make_objective(args.objective, frequency_hz=freqs, amplitude=args.amplitude,
+                               weights=args.weights, speed_kmh=args.speed_kmh,
+                               spectrum=args.spectrum, track_seed=args.track_seed,
+                               tracks=args.tracks)
+    bounds = {}
+    for name, lo, hi in args.bound or ():
+        if name in bounds:
+            raise ConfigError(f"--bound {name} given twice")
+        bounds[name] = (lo, hi)
+    space = build_search_space(law, resolve_parameters(args), vary=args.vary,
+                               tune_thresholds=args.tune_thresholds, bounds=bounds)
+    sim = simulation_settings(**simulation_kwargs(args))
+    return TuneConfig(space, objective, optimizer=args.optimizer, budget=args.budget,
+                      seed=args.seed, popsize=args.popsize, sigma0=args.sigma0, simulation=sim)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..studies.distributed import open_executor
+    from ..studies.tune import check_resumable, run_tune
+
+    config = build_config(args)
+    config.check_step_size()
+    out = args.out or f"tune-{config.law}-{config.objective.name}"
+    if not args.restart:
+        check_resumable(config, out)  # a different configuration: one-line error, now
+    bar = _BestBar(enabled=sys.stderr.isatty())
+    print(f"tune {config.law} on {config.objective.name}: {config.space.dimension} variables "
+          f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
+          f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
+          file=sys.stderr)
+    with open_executor(args.dask, workers=args.workers) as executor:
+        try:
+            result = run_tune(config, out, executor=executor, restart=args.restart,
+                              progress=bar, plot=not args.no_plot)
+        finally:
+            bar.close()
+    if result.resumed:
+        print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
+    print(f"{result.evaluations} evaluations in {result.generations} generations "
+          f"({result.stopped}), {result.wall_time_s:.1f} s in {out}", file=sys.stderr)
+    unit = config.objective.unit
+    print(f"objective_default = {result.objective_default:.6g} {unit}\n"
+          f"objective_best    = {result.objective_best:.6g} {unit} "
+          f"({result.improvement_percent:+.2f} % better)")
+    for name, value in config.space.values(result.best_params).items():
+        text = (", ".join(f"{v:.5g}" for v in value) if isinstance(value, list)
+                else f"{value:.6g}")
+        print(f"  {name} = {text}")
+    return 0
+
+
+class _BestBar:
+    """tqdm bar of evaluations with the best value so far (no-op off a terminal)."""
+
+    def __init__(self, *, enabled: bool):
+        self.enabled = enabled
+        self._bar = None
+
+    def __call__(self, done: int, total: int, best: float) -> None:
+        if not self.enabled:
+            return
+        if self._bar is None:
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=total, desc="tune", unit="eval", file=sys.stderr,
+                             leave=False)
+        self._bar.total = max(total, done)
+        self._bar.n = done
+        self._bar.set_postfix(best=f"{best:.5g}", refresh=False)
+        self._bar.refresh()
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None

@@ -1,0 +1,718 @@
+"""Tuning a law's free parameters with CMA-ES or differential evolution, resumably.
+
+The optimiser works in the unit box ``[0, 1]^n``; :class:`SearchSpace` maps a point of the
+box to a valid :class:`~raildamp.parameters.ParameterSet`, so every point is a law the paper
+allows:
+
+* scalar gains and frequencies (``csky``, ``cgnd``, ``fc_hz``, ``fcn_hz``, ``fsa_hz``) are
+  log-scaled between their bounds, ``hybrid_weight`` linear;
+* region gains (new SH ``alpha``, new DV ``beta``) are monotone in carbody speed and >= 1 by
+  construction: ``g1 = lo + u1·(hi − lo)`` and ``g_k = g_{k−1} + u_k·(hi − g_{k−1})``
+  (each next gain takes a share ``u_k`` of the headroom left), with ``lo >= 1``;
+* region thresholds (``--tune-thresholds``) are log-scaled, then sorted (strictly
+  increasing, positive).
+
+Every generation is one call of the evaluator (one compiled batch, or one chunk per Dask
+worker). After each generation a checkpoint (the optimiser's state, including the seeded
+generator CMA-ES draws from, and every evaluation so far) is written atomically to
+``checkpoint.pkl``; running the same configuration again continues from it. The
+configuration hash covers everything that changes the numbers (law, objective, grid,
+simulation settings, base parameters, bounds, optimiser, population, seed) but not the
+budget, so a larger ``budget`` extends a finished run. Differential evolution
+(``scipy.optimize.differential_evolution``) has no resumable state: on resume it is run
+again from its seed and served the saved values of the generations already evaluated
+(each checked to be the same population), then continues.
+
+The checkpoint is a pickle: only resume from directories you wrote yourself.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import pickle
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..control import get_law
+from ..errors import ConfigError, ParameterError, SimulationError, did_you_mean
+from ..parameters import ParameterSet
+from .objectives import DIVERGED_PENALTY, simulation_settings
+
+__all__ = ["Variable", "SearchSpace", "build_search_space", "TuneConfig", "TuneResult",
+           "run_tune", "check_resumable", "OPTIMIZERS", "DEFAULT_BOUNDS", "CHECKPOINT_NAME"]
+
+OPTIMIZERS = ("cma", "de")
+CHECKPOINT_NAME = "checkpoint.pkl"
+_FORMAT = 1
+
+#: Tunable LawParameters fields: (kind, lower, upper) in SI units, in search-space order.
+DEFAULT_BOUNDS: dict[str, tuple[str, float, float]] = {
+    "csky": ("log", 5.0e3, 2.0e5),
+    "cgnd": ("log", 1.0e3, 2.0e5),
+    "hybrid_weight": ("linear", 0.0, 1.0),
+    "alpha": ("gains", 1.0, 16.0),
+    "alpha_thresholds_m_s": ("thresholds", 1.0e-4, 0.5),
+    "beta": ("gains", 1.0, 4.0),
+    "beta_thresholds_m_s": ("thresholds", 1.0e-4, 0.5),
+    "fc_hz": ("log", 0.5, 10.0),
+    "fcn_hz": ("log", 0.5, 10.0),
+    "fsa_hz": ("log", 0.3, 10.0),
+}
+_THRESHOLDS = {"alpha": "alpha_thresholds_m_s", "beta": "beta_thresholds_m_s"}
+
+
+# -- search space --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Variable:
+    """One tuned field of :class:`~raildamp.parameters.LawParameters`.
+
+    ``kind`` is ``"log"``, ``"linear"`` (one value), ``"gains"`` (``size`` monotone gains
+    in ``[lower, upper]``) or ``"thresholds"`` (``size`` sorted positive values).
+    """
+
+    name: str
+    kind: str
+    lower: float
+    upper: float
+    size: int = 1
+
+    def __post_init__(self) -> None:
+        lo, hi = float(self.lower), float(self.upper)
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise ParameterError(f"bounds of {self.name} must be finite with lower < upper, "
+                                 f"got {lo!r}:{hi!r}")
+        if self.kind in ("log", "thresholds") and lo <= 0:
+            raise ParameterError(f"the lower bound of {self.name} must be positive, got {lo!r}")
+        if self.kind == "gains" and lo < 1.0:
+            raise ParameterError(f"the gains {self.name} must stay >= 1 (the paper's "
+                                 f"condition); lower bound {lo!r} < 1")
+        if self.name == "hybrid_weight" and not (0.0 <= lo and hi <= 1.0):
+            raise ParameterError("hybrid_weight bounds must lie in [0, 1]")
+
+    @property
+    def scalar(self) -> bool:
+        return self.kind in ("log", "linear")
+
+    def columns(self) -> list[str]:
+        if self.scalar:
+            return [self.name]
+        return [f"{self.name}_{i + 1}" for i in range(self.size)]
+
+    def decode(self, u: np.ndarray):
+        u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
+        lo, hi = self.lower, self.upper
+        if self.kind == "log":
+            return float(lo * (hi / lo) ** u[0])
+        if self.kind == "linear":
+            return float(lo + u[0] * (hi - lo))
+        if self.kind == "gains":
+            gains = [lo + u[0] * (hi - lo)]
+            for uk in u[1:]:
+                gains.append(gains[-1] + uk * (hi - gains[-1]))
+            return tuple(float(g) for g in gains)
+        t = np.sort(lo * (hi / lo) ** u)
+        for i in range(1, t.size):  # strictly increasing, as LawParameters requires
+            t[i] = max(t[i], t[i - 1] * (1.0 + 1e-9))
+        return tuple(float(x) for x in t)
+
+    def encode(self, value) -> np.ndarray:
+        """The box coordinates of ``value`` (clipped into the box)."""
+        lo, hi = self.lower, self.upper
+        v = np.atleast_1d(np.asarray(value, dtype=float))
+        if self.kind in ("log", "thresholds"):
+            u = np.log(np.maximum(v, 1e-300) / lo) / math.log(hi / lo)
+        elif self.kind == "linear":
+            u = (v - lo) / (hi - lo)
+        else:
+            u = np.empty(v.size)
+            u[0] = (v[0] - lo) / (hi - lo)
+            for k in range(1, v.size):
+                prev = min(max(v[k - 1], lo), hi)
+                room = hi - prev
+                u[k] = (v[k] - prev) / room if room > 0 else 0.0
+        return np.clip(u, 0.0, 1.0)
+
+    def flat(self, value) -> list[float]:
+        return [float(value)] if self.scalar else [float(x) for x in value]
+
+    def describe(self) -> dict:
+        return {"name": self.name, "kind": self.kind, "lower": self.lower,
+                "upper": self.upper, "size": self.size}
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """The tuned variables of one law around a base parameter set."""
+
+    law: str
+    variables: tuple[Variable, ...]
+    base: ParameterSet
+
+    @property
+    def dimension(self) -> int:
+        return sum(v.size for v in self.variables)
+
+    def _slices(self):
+        i = 0
+        for v in self.variables:
+            yield v, slice(i, i + v.size)
+            i += v.size
+
+    def decode(self, u) -> ParameterSet:
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.dimension,):
+            raise ParameterError(f"expected {self.dimension} coordinates, got shape {u.shape}")
+        return self.base.replace(**{v.name: v.decode(u[s]) for v, s in self._slices()})
+
+    def encode(self, params: ParameterSet) -> np.ndarray:
+        return np.concatenate([v.encode(getattr(params.control, v.name))
+                               for v in self.variables])
+
+    def columns(self) -> list[str]:
+        return [c for v in self.variables for c in v.columns()]
+
+    def values(self, params: ParameterSet) -> dict[str, Any]:
+        """The tuned fields of ``params`` (tuples as lists)."""
+        out = {}
+        for v in self.variables:
+            value = getattr(params.control, v.name)
+            out[v.name] = float(value) if v.scalar else [float(x) for x in value]
+        return out
+
+    def flat(self, params: ParameterSet) -> list[float]:
+        return [x for v in self.variables for x in v.flat(getattr(params.control, v.name))]
+
+    def describe(self) -> list[dict]:
+        return [v.describe() for v in self.variables]
+
+
+def build_search_space(law: str, base: ParameterSet | None = None, *,
+                       vary: Sequence[str] | None = None, tune_thresholds: bool = False,
+                       bounds: dict[str, tuple[float, float]] | None = None) -> SearchSpace:
+    """The search space of ``law``: the tunable fields it reads, with bounds.
+
+    Parameters
+    ----------
+    law : str
+        Law name.
+    base : ParameterSet, optional
+        Values of everything not tuned, and the number of regions of ``alpha``/``beta``.
+    vary : sequence of str, optional
+        Tune only these fields (default: every tunable field the law reads, thresholds
+        only with ``tune_thresholds``).
+    tune_thresholds : bool
+        Also tune the region thresholds of the gains that are tuned.
+    bounds : dict of str to (float, float), optional
+        Replace the bounds of :data:`DEFAULT_BOUNDS` for some fields (SI units).
+
+    Raises
+    ------
+    ParameterError
+        A field the law does not read, bounds of a field not tuned, or no field at all.
+    """
+    base = ParameterSet() if base is None else base
+    spec = get_law(law)
+    readable = [f for f in DEFAULT_BOUNDS if f in spec.parameters]
+    if vary is None:
+        chosen = [f for f in readable if f not in _THRESHOLDS.values()]
+    else:
+        chosen = []
+        for name in vary:
+            if name not in DEFAULT_BOUNDS:
+                raise ParameterError(str(did_you_mean(name, list(DEFAULT_BOUNDS),
+                                                      what="tunable parameter")))
+            if name not in readable:
+                raise ParameterError(f"law {spec.name!r} does not read {name!r}; it reads "
+                                     f"{', '.join(readable) or 'no tunable parameter'}")
+            if name not in chosen:
+                chosen.append(name)
+    if tune_thresholds:
+        added = [_THRESHOLDS[g] for g in _THRESHOLDS if g in chosen]
+        if not added:
+            raise ParameterError(f"--tune-thresholds: law {spec.name!r} has no tuned region "
+                                 f"gains (alpha or beta)")
+        chosen += [t for t in added if t not in chosen]
+    bounds = dict(bounds or {})
+    for name in bounds:
+        if name not in chosen:
+            raise ParameterError(f"bounds given for {name!r}, which is not tuned (tuned: "
+                                 f"{', '.join(chosen) or 'nothing'})")
+    variables = []
+    for name in DEFAULT_BOUNDS:
+        if name not in chosen:
+            continue
+        kind, lo, hi = DEFAULT_BOUNDS[name]
+        lo, hi = bounds.get(name, (lo, hi))
+        size = 1
+        if kind == "gains":
+            size = len(getattr(base.control, name))
+        elif kind == "thresholds":
+            size = len(getattr(base.control, name))
+            if size == 0:
+                continue
+        variables.append(Variable(name, kind, float(lo), float(hi), size))
+    if not variables:
+        raise ParameterError(f"law {spec.name!r} has no free parameter to tune (it reads "
+                             f"{', '.join(spec.parameters) or 'nothing'}; tunable: "
+                             f"{', '.join(DEFAULT_BOUNDS)})")
+    return SearchSpace(spec.name, tuple(variables), base)
+
+
+# -- configuration ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TuneConfig:
+    """Everything a tuning run depends on.
+
+    Parameters
+    ----------
+    space : SearchSpace
+    objective : FrequencyObjective or ComfortObjective
+    optimizer : {"cma", "de"}
+    budget : int
+        Largest number of evaluations after the paper-default one (whole generations).
+    seed : int
+        Seed of the optimiser.
+    popsize : int, optional
+        Evaluations per generation (CMA-ES default ``4 + floor(3 ln n)``; differential
+        evolution default ``max(10, 2n)``).
+    sigma0 : float
+        CMA-ES initial step in box coordinates (default 0.25).
+    simulation : dict
+        :func:`~raildamp.studies.objectives.simulation_settings`.
+    """
+
+    space: SearchSpace
+    objective: Any
+    optimizer: str = "cma"
+    budget: int = 200
+    seed: int = 0
+    popsize: int | None = None
+    sigma0: float = 0.25
+    simulation: dict = field(default_factory=simulation_settings)
+
+    def __post_init__(self) -> None:
+        if self.optimizer not in OPTIMIZERS:
+            raise did_you_mean(self.optimizer, OPTIMIZERS, what="optimizer")
+        n = self.space.dimension
+        if self.optimizer == "cma" and n < 2:
+            raise ParameterError(f"CMA-ES needs at least 2 tuned variables, {self.space.law!r} "
+                                 f"has {n} ({self.space.variables[0].name}); use the de "
+                                 f"optimizer")
+        pop = self.popsize
+        if pop is None:
+            pop = 4 + int(3 * math.log(n)) if self.optimizer == "cma" else max(10, 2 * n)
+        if isinstance(pop, bool) or int(pop) != pop or pop < (2 if self.optimizer == "cma" else 5):
+            raise ParameterError(f"popsize must be an integer >= "
+                                 f"{2 if self.optimizer == 'cma' else 5}, got {pop!r}")
+        object.__setattr__(self, "popsize", int(pop))
+        for key, low in (("budget", 1), ("seed", 0)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or int(value) != value or value < low:
+                raise ParameterError(f"{key} must be an integer >= {low}, got {value!r}")
+            object.__setattr__(self, key, int(value))
+        if self.budget < self.popsize:
+            raise ParameterError(f"budget ({self.budget}) must allow one generation of "
+                                 f"{self.popsize} evaluations")
+        if not (0 < float(self.sigma0) <= 1):
+            raise ParameterError(f"sigma0 must lie in (0, 1], got {self.sigma0!r}")
+        object.__setattr__(self, "sigma0", float(self.sigma0))
+        sim = simulation_settings(**self.simulation)
+        object.__setattr__(self, "simulation", sim)
+        if self.objective.name == "comfort" and sim["duration"] - sim["settle"] < 2.5:
+            raise ParameterError("the comfort objective needs at least 2.5 s after --settle "
+                                 "(the W_d weighting's lowest corner is 0.4 Hz)")
+
+    @property
+    def law(self) -> str:
+        return self.space.law
+
+    def identity(self) -> dict:
+        """What the numbers depend on (everything but the budget), as plain data."""
+        return {"format": _FORMAT, "law": self.law, "objective": self.objective.describe(),
+                "optimizer": self.optimizer, "seed": self.seed, "popsize": self.popsize,
+                "sigma0": self.sigma0 if self.optimizer == "cma" else None,
+                "simulation": self.simulation, "base_parameters": self.space.base.to_dict(),
+                "space": self.space.describe()}
+
+    def config_hash(self) -> str:
+        text = json.dumps(self.identity(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def check_step_size(self) -> None:
+        """Raise :class:`~raildamp.errors.StepSizeError` now rather than mid-run."""
+        from ..simulate import check_step_size
+
+        check_step_size([self.space.base], self.simulation["dt"],
+                        self.objective.max_frequency_hz())
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """Outcome of :func:`run_tune` (also written to the output directory)."""
+
+    config: TuneConfig
+    default_params: ParameterSet
+    best_params: ParameterSet
+    objective_default: float
+    objective_best: float
+    evaluations: int  #: including the paper-default evaluation
+    generations: int
+    stopped: str
+    resumed: bool
+    out_dir: Path
+    wall_time_s: float
+    history: list[dict] = field(repr=False)
+
+    @property
+    def improvement_percent(self) -> float:
+        return 100.0 * (1.0 - self.objective_best / self.objective_default)
+
+
+# -- checkpoint ------------------------------------------------------------------------------
+def _atomic_write_bytes(path: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _load_checkpoint(out_dir: Path, config: TuneConfig) -> dict | None:
+    path = out_dir / CHECKPOINT_NAME
+    if not path.exists():
+        return None
+    try:
+        state = pickle.loads(path.read_bytes())
+    except Exception as exc:  # a checkpoint is written atomically; this is not ours
+        raise ConfigError(f"{path} is not a readable raildamp checkpoint ({exc}); "
+                          f"use another --out or --restart") from None
+    if not isinstance(state, dict) or state.get("format") != _FORMAT:
+        raise ConfigError(f"{path} is not a raildamp tune checkpoint of this version; "
+                          f"use another --out or --restart")
+    if state["config_hash"] != config.config_hash():
+        old, new = state["config"], config.identity()
+        diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+        raise ConfigError(f"{out_dir} holds a checkpoint of a different tuning configuration "
+                          f"(differs in: {', '.join(diff)}); use another --out, the same "
+                          f"options, or --restart to discard it")
+    return state
+
+
+def check_resumable(config: TuneConfig, out_dir) -> bool:
+    """True if ``out_dir`` holds a checkpoint of ``config``; raise if of another one.
+
+    Raises
+    ------
+    ConfigError
+        If the checkpoint belongs to a different configuration (the message names the
+        differing keys) or is not a raildamp checkpoint.
+    """
+    return _load_checkpoint(Path(out_dir), config) is not None
+
+
+# -- the run ---------------------------------------------------------------------------------
+def resolve_default(config: TuneConfig) -> tuple[ParameterSet, dict | None]:
+    """The paper-default parameters of the law, with its selector frequency if unset.
+
+    A mixed law's unset ``fc_hz``/``fcn_hz`` is the crossover of its component laws, computed
+    as :func:`~raildamp.studies.run_sweep` does, on the objective's grid (or the sweep's
+    fallback grid for the comfort objective), with the same simulation settings.
+    """
+    from .sweep import CROSSOVER_FALLBACK_GRID_HZ, run_sweep
+
+    law = get_law(config.law)
+    base = config.space.base
+    if not law.selector or getattr(base.control, law.selector) is not None:
+        return base, None
+    objective = config.objective
+    grid = getattr(objective, "frequency_hz", None) or CROSSOVER_FALLBACK_GRID_HZ
+    amplitude = getattr(objective, "amplitude", 0.005)
+    sweep = run_sweep([law.name], grid, params=base, amplitude=amplitude, **config.simulation)
+    c = sweep.crossovers[0]
+    return sweep.params, {"parameter": c.parameter, "frequency_hz": c.frequency_hz,
+                          "laws": list(c.laws), "above_hz": c.above_hz, "grid": c.grid}
+
+
+def _record(evaluation, generation, x, params, value, diverged, space) -> dict:
+    return {"evaluation": int(evaluation), "generation": int(generation),
+            "objective": float(value), "diverged": bool(diverged),
+            "x": np.asarray(x, dtype=float).copy(), "values": space.flat(params)}
+
+
+def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = False,
+             progress: Callable[[int, int, float], None] | None = None,
+             plot: bool = True) -> TuneResult:
+    """Tune ``config.law``; write the outputs to ``out_dir``; resume from its checkpoint.
+
+    Parameters
+    ----------
+    config : TuneConfig
+    out_dir : path
+        Created if needed. Holds ``checkpoint.pkl`` (after every generation),
+        ``history.csv`` (every evaluation; evaluation 0 is the paper default),
+        ``summary.json``, ``best.toml`` and ``convergence.png``.
+    executor : LocalExecutor or DaskExecutor, optional
+        Where generations run (default: this process, one batch per generation).
+    restart : bool
+        Discard a checkpoint in ``out_dir`` instead of resuming it.
+    progress : callable, optional
+        ``progress(done, total, best)`` after each generation (evaluations so far, planned
+        evaluations, best objective so far).
+    plot : bool
+        Write ``convergence.png`` (needs matplotlib).
+
+    Raises
+    ------
+    ConfigError
+        If ``out_dir`` holds a checkpoint of a different configuration.
+    """
+    from .distributed import LocalExecutor, evaluate_generation
+
+    executor = executor or LocalExecutor()
+    out_dir = Path(out_dir)
+    session_start = time.perf_counter()
+    config.check_step_size()
+    state = None if restart else _load_checkpoint(out_dir, config)
+    resumed = state is not None
+    space, objective, sim = config.space, config.objective, config.simulation
+
+    def evaluate(param_sets):
+        return evaluate_generation(config.law, param_sets, objective, sim, executor)
+
+    if state is None:
+        default, crossover = resolve_default(config)
+        (value,), (bad,) = evaluate([default])
+        state = {"format": _FORMAT, "config_hash": config.config_hash(),
+                 "config": config.identity(), "default_params": default.to_dict(),
+                 "crossover": crossover,
+                 "records": [_record(0, 0, space.encode(default), default, value, bad, space)],
+                 "generations": 0, "optimizer_state": None,
+                 "converged": None, "wall_time_s": 0.0, "sessions": 0}
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if restart:
+            for name in ("history.csv", "summary.json", "best.toml", "convergence.png"):
+                with contextlib.suppress(FileNotFoundError):
+                    (out_dir / name).unlink()
+    for stale in out_dir.glob(f".{CHECKPOINT_NAME}.*.tmp"):  # left by a killed run
+        with contextlib.suppress(OSError):
+            stale.unlink()
+    state["sessions"] += 1
+    wall_before = state["wall_time_s"]
+
+    from ..parameters import parameters_from_dict
+
+    default = parameters_from_dict(state["default_params"])
+    planned = 1 + (config.budget // config.popsize) * config.popsize
+
+    def best_value() -> float:
+        return min(r["objective"] for r in state["records"])
+
+    def save() -> None:
+        state["wall_time_s"] = wall_before + (time.perf_counter() - session_start)
+        _atomic_write_bytes(out_dir / CHECKPOINT_NAME, pickle.dumps(state))
+        _write_history(out_dir / "history.csv", state["records"], space)
+
+    def finish_generation(x, param_sets, values, bad):
+        g = state["generations"] + 1
+        n0 = len(state["records"])
+        for k, (xi, p, v, b) in enumerate(zip(x, param_sets, values, bad)):
+            state["records"].append(_record(n0 + k, g, xi, p, v, b, space))
+        state["generations"] = g
+
+    save()
+    if progress:
+        progress(len(state["records"]), planned, best_value())
+    if config.optimizer == "cma":
+        _run_cma(config, state, default, evaluate, finish_generation, save,
+                 lambda: progress and progress(len(state["records"]), planned, best_value()))
+    else:
+        _run_de(config, state, default, evaluate, finish_generation, save,
+                lambda: progress and progress(len(state["records"]), planned, best_value()))
+    save()
+    result = _result(config, state, default, resumed, out_dir)
+    _write_outputs(result, state, plot=plot, executor=executor)
+    return result
+
+
+def _run_cma(config, state, default, evaluate, finish_generation, save, report) -> None:
+    import warnings
+
+    import cma
+
+    space = config.space
+    if state["optimizer_state"] is None:
+        # CMA-ES draws from its own seeded generator (pickled with it), not numpy's global one
+        randn = np.random.RandomState(config.seed).randn
+        opts = {"bounds": [0.0, 1.0], "popsize": config.popsize, "seed": float("nan"),
+                "randn": randn, "verbose": -9, "verb_log": 0, "verb_disp": 0}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # cma's notes, e.g. on bounds
+            es = cma.CMAEvolutionStrategy(space.encode(default), config.sigma0, opts)
+    else:
+        es = pickle.loads(state["optimizer_state"])
+    while state["converged"] is None:
+        done = len(state["records"]) - 1
+        if done + config.popsize > config.budget:
+            break
+        asked = es.ask()
+        x = np.clip(np.array(asked, dtype=float), 0.0, 1.0)
+        param_sets = [space.decode(xi) for xi in x]
+        values, bad = evaluate(param_sets)
+        es.tell(asked, [float(v) for v in values])
+        stop = {k: v for k, v in es.stop().items() if k not in ("maxfevals", "maxiter")}
+        finish_generation(x, param_sets, values, bad)
+        if stop:
+            state["converged"] = "cma: " + ", ".join(sorted(stop))
+        state["optimizer_state"] = pickle.dumps(es)
+        save()
+        report()
+
+
+def _run_de(config, state, default, evaluate, finish_generation, save, report) -> None:
+    from scipy.optimize import differential_evolution
+    from scipy.stats import qmc
+
+    space = config.space
+    n, pop = space.dimension, config.popsize
+    init = qmc.LatinHypercube(d=n, rng=np.random.default_rng(config.seed)).random(pop)
+    init[0] = space.encode(default)
+    saved = {}
+    for r in state["records"][1:]:
+        saved.setdefault(r["generation"], []).append(r)
+    calls = [0]
+
+    def func(x_t):
+        x = np.ascontiguousarray(np.asarray(x_t, dtype=float).T)
+        g = calls[0] + 1
+        calls[0] = g
+        if g in saved:
+            rows = saved[g]
+            if len(rows) != len(x) or not all(np.array_equal(r["x"], xi)
+                                              for r, xi in zip(rows, x)):
+                raise SimulationError(
+                    f"the resumed differential evolution asked generation {g} for other "
+                    f"points than the checkpoint holds; rerun with --restart")
+            return np.array([r["objective"] for r in rows])
+        param_sets = [space.decode(xi) for xi in x]
+        values, bad = evaluate(param_sets)
+        finish_generation(x, param_sets, values, bad)
+        save()
+        report()
+        return values
+
+    generations = config.budget // pop
+    res = differential_evolution(func, [(0.0, 1.0)] * n, maxiter=max(0, generations - 1),
+                                 init=init, rng=np.random.default_rng(config.seed),
+                                 polish=False, vectorized=True, updating="deferred")
+    if calls[0] < generations:
+        state["converged"] = f"de: {res.message}"
+
+
+def _result(config, state, default, resumed, out_dir) -> TuneResult:
+    records = state["records"]
+    ok = [r for r in records if not r["diverged"]] or records
+    best = min(ok, key=lambda r: (r["objective"], r["evaluation"]))
+    best_params = config.space.decode(best["x"]) if best["evaluation"] else default
+    done = len(records) - 1
+    if state["converged"]:
+        stopped = state["converged"]
+    elif done + config.popsize > config.budget:
+        stopped = "budget"
+    else:
+        stopped = "interrupted"
+    return TuneResult(config=config, default_params=default, best_params=best_params,
+                      objective_default=records[0]["objective"],
+                      objective_best=best["objective"], evaluations=len(records),
+                      generations=state["generations"], stopped=stopped, resumed=resumed,
+                      out_dir=out_dir, wall_time_s=state["wall_time_s"],
+                      history=[_history_row(r, config.space) for r in records])
+
+
+# -- outputs ---------------------------------------------------------------------------------
+def _history_row(r: dict, space: SearchSpace) -> dict:
+    row = {"evaluation": r["evaluation"], "generation": r["generation"],
+           "objective": r["objective"], "diverged": int(r["diverged"])}
+    row.update(zip(space.columns(), r["values"]))
+    return row
+
+
+def _write_history(path: Path, records: list[dict], space: SearchSpace) -> None:
+    from ..parameters.toml_io import atomic_write_text
+
+    buf = io.StringIO()
+    columns = ["evaluation", "generation", "objective", "best_so_far", "diverged",
+               *space.columns()]
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    best = math.inf
+    for r in records:
+        best = min(best, r["objective"])
+        writer.writerow([r["evaluation"], r["generation"], repr(r["objective"]), repr(best),
+                         int(r["diverged"]), *(repr(v) for v in r["values"])])
+    atomic_write_text(path, buf.getvalue())
+
+
+def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> None:
+    from ..parameters import save_parameters
+    from ..parameters.toml_io import atomic_write_text
+
+    config, out = result.config, result.out_dir
+    space = config.space
+    best_row = min(result.history, key=lambda r: (r["objective"], r["evaluation"]))
+    source = (f"raildamp tune: law {config.law}, objective {config.objective.name}, "
+              f"optimizer {config.optimizer}, seed {config.seed}, evaluation "
+              f"{best_row['evaluation']} of {result.evaluations} (config {config.config_hash()})")
+    save_parameters(dataclasses.replace(result.best_params, source=source), out / "best.toml")
+    summary = {
+        "law": config.law,
+        "objective": config.objective.name,
+        "objective_unit": config.objective.unit,
+        "objective_default": result.objective_default,
+        "objective_best": result.objective_best,
+        "improvement_percent": result.improvement_percent,
+        "default_parameters": space.values(result.default_params),
+        "best_parameters": space.values(result.best_params),
+        "best_evaluation": best_row["evaluation"],
+        "best_generation": best_row["generation"],
+        "evaluations": result.evaluations,
+        "generations": result.generations,
+        "budget": config.budget,
+        "stopped": result.stopped,
+        "diverged_evaluations": sum(r["diverged"] for r in result.history),
+        "diverged_penalty": DIVERGED_PENALTY,
+        "selector_crossover": state.get("crossover"),
+        "config_hash": config.config_hash(),
+        "config": config.identity(),
+        "executor": executor.describe(),
+        "sessions": state["sessions"],
+        "wall_time_s": result.wall_time_s,
+    }
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=1, allow_nan=True) + "\n")
+    if plot:
+        from ..plotting.tuning import plot_convergence
+
+        fig, _ = plot_convergence([r["objective"] for r in result.history],
+                                  generation=[r["generation"] for r in result.history],
+                                  objective=f"{config.objective.name} [{config.objective.unit}]",
+                                  title=f"{config.law}: {config.optimizer}, seed {config.seed}")
+        tmp = out / ".convergence.png.tmp.png"
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, out / "convergence.png")
