@@ -1,0 +1,57 @@
+"""``raildamp study CONFIG.toml``: a declared grid of scenarios, one tidy table, plots."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ._common import positive_int, progress_bar
+
+HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
+DESCRIPTION = """\
+Run every combination of the variables in the study file's [vary] table (any vehicle,
+damper or control parameter, the input amplitude, or the law), each as a stepped-sine
+sweep over its frequency grid; write one tidy table (results.csv, results.parquet: one row
+per scenario, law and frequency), study.json (resolved study, crossovers, provenance) and
+plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
+See examples/study_load.toml and docs/tuning.md.
+
+example: raildamp study examples/study_load.toml --out study-load
+         raildamp study examples/study_load.toml --dask local
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("study", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("config", metavar="CONFIG.toml", help="study file")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="output folder (default study-NAME)")
+    p.add_argument("--dask", metavar="ADDRESS", default=None,
+                   help="'local' (LocalCluster of --workers processes) or a scheduler "
+                        "address tcp://host:port")
+    p.add_argument("--workers", type=positive_int, default=2,
+                   help="workers of --dask local (default 2)")
+    p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..studies.distributed import open_executor
+    from ..studies.grid_study import _require_pyarrow, load_study, run_study
+
+    config = load_study(args.config)
+    groups = config.groups()  # validates every combination before anything runs
+    _require_pyarrow()
+    out = args.out or f"study-{config.name}"
+    n_laws = len(config.law_values)
+    print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
+          f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
+          f"-> {out}", file=sys.stderr)
+    with open_executor(args.dask, workers=args.workers) as executor, \
+            progress_bar("study") as bar:
+        result = run_study(config, out, executor=executor, progress=bar,
+                           plot=not args.no_plot)
+    print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "
+          f"{out}/results.parquet", file=sys.stderr)
+    return 0

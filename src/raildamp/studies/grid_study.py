@@ -1,0 +1,532 @@
+"""Grid studies: a declared product of scenarios, one tidy table, one plot per variable.
+
+A study file (TOML) declares a base parameter set, a frequency grid, simulation settings,
+the laws, and in ``[vary]`` the variables to sweep; the study runs every combination
+(the Cartesian product, in declaration order, the last variable fastest)::
+
+    [study]
+    name = "load"
+    laws = ["passive", "sh-dv", "new-sh-dv"]   # or vary law = [...]
+    metric = "transmissibility"                # plotted as its mean over the grid
+
+    [frequencies]          # fmin/fmax/count/log, or freqs = [...]
+    fmin = 0.5
+    fmax = 20.0
+    count = 40
+
+    [simulation]           # duration, dt, evaluation, controller_period, settle
+    duration = 100.0
+
+    [excitation]
+    amplitude = 0.005
+
+    [parameters]           # optional: file = "set.toml" and/or inline sections
+    [parameters.damper]
+    cmin = 3333.0
+
+    [vary]
+    carbody_mass = { relative = [0.7, 1.0, 1.3] }   # factors of the base value
+    cmax = [30000.0, 50000.0, 70000.0]              # absolute values, SI units
+
+A variable is any field of the parameter set (vehicle, damper or control, e.g.
+``carbody_mass``, ``cmax``, ``csky``, ``alpha`` as a list of lists), ``amplitude`` [m], or
+``law``. Every combination of the non-law variables is one *scenario group*: one
+:func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
+selector frequencies computed from their crossover under that group's parameters unless
+set), run here or as one task on a Dask worker. The table has one row per group, law and
+frequency (``results.csv`` and ``results.parquet``); ``plots/<variable>.png`` shows the
+metric's band mean against each variable, the other variables held at their reference
+(base) value; ``plots/frequency.png`` the metric against frequency at the reference.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import itertools
+import json
+import math
+import os
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import ConfigError, ParameterError, RaildampError, did_you_mean
+from ..parameters import ParameterSet
+from .objectives import simulation_settings
+
+__all__ = ["StudyVariable", "StudyConfig", "StudyResult", "load_study", "study_from_dict",
+           "run_study", "run_group", "METRICS"]
+
+#: Metric columns of the table, in order.
+METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
+           "transmissibility", "transmissibility_displacement_s2", "peak_displacement_m",
+           "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m",
+           "rms_force_n", "energy_j", "share_cmin", "share_cmax")
+
+_SECTIONS = {
+    "study": ("name", "laws", "metric"),
+    "frequencies": ("fmin", "fmax", "count", "log", "freqs"),
+    "simulation": ("duration", "dt", "evaluation", "controller_period", "settle"),
+    "excitation": ("amplitude",),
+    "parameters": ("file", "source", "vehicle", "damper", "control"),
+    "vary": None,
+}
+
+
+def _fmt(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@dataclass(frozen=True)
+class StudyVariable:
+    """One swept variable: its name, its values, and the factors if declared relatively."""
+
+    name: str
+    values: tuple
+    relative: tuple[float, ...] | None = None
+
+    @property
+    def is_law(self) -> bool:
+        return self.name == "law"
+
+    def label(self, i: int):
+        """The table value of the ``i``-th value (vectors as text)."""
+        v = self.values[i]
+        return ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) else v
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A resolved study: base parameters, grid, settings, laws and variables."""
+
+    name: str
+    laws: tuple[str, ...]
+    variables: tuple[StudyVariable, ...]
+    frequency_hz: tuple[float, ...]
+    amplitude: float = 0.005
+    simulation: dict = field(default_factory=simulation_settings)
+    base: ParameterSet = field(default_factory=ParameterSet)
+    metric: str = "transmissibility"
+
+    @property
+    def group_variables(self) -> tuple[StudyVariable, ...]:
+        return tuple(v for v in self.variables if not v.is_law)
+
+    @property
+    def law_values(self) -> tuple[str, ...]:
+        for v in self.variables:
+            if v.is_law:
+                return tuple(v.values)
+        return self.laws
+
+    def groups(self) -> list[dict]:
+        """Every combination of the non-law variables: index, value indices, params."""
+        out = []
+        gv = self.group_variables
+        for idx in itertools.product(*(range(len(v.values)) for v in gv)):
+            changes, amplitude = {}, self.amplitude
+            for v, i in zip(gv, idx):
+                if v.name == "amplitude":
+                    amplitude = float(v.values[i])
+                else:
+                    changes[v.name] = v.values[i]
+            try:
+                params = self.base.replace(**changes) if changes else self.base
+            except ParameterError as exc:
+                where = ", ".join(f"{v.name}={_fmt(v.label(i))}" for v, i in zip(gv, idx))
+                raise ParameterError(f"study scenario ({where}): {exc}") from None
+            out.append({"index": len(out), "values": idx, "params": params,
+                        "amplitude": amplitude})
+        return out
+
+    def describe(self) -> dict:
+        return {"name": self.name, "laws": list(self.law_values), "metric": self.metric,
+                "frequency_hz": list(self.frequency_hz), "amplitude_m": self.amplitude,
+                "simulation": self.simulation, "base_parameters": self.base.to_dict(),
+                "vary": {v.name: {"values": [list(x) if isinstance(x, tuple) else x
+                                             for x in v.values],
+                                  "relative": None if v.relative is None else list(v.relative)}
+                         for v in self.variables}}
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """The tidy table (one dict per group × law × frequency) and where it was written."""
+
+    config: StudyConfig
+    rows: list[dict] = field(repr=False)
+    columns: tuple[str, ...]
+    out_dir: Path | None
+    wall_time_s: float
+    crossovers: list[dict] = field(repr=False, default_factory=list)
+
+    def column(self, name: str) -> list:
+        return [r[name] for r in self.rows]
+
+    def to_pandas(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.rows, columns=list(self.columns))
+
+
+# -- reading a study file ------------------------------------------------------------------
+def load_study(path: str | os.PathLike) -> StudyConfig:
+    """Read and resolve a study TOML file (unknown keys are errors with a hint)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read study file {str(path)!r}: {exc.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    try:
+        return study_from_dict(data, base_dir=path.parent, default_name=path.stem)
+    except RaildampError as exc:
+        raise type(exc)(f"{path.name}: {exc}") from None
+
+
+def _number(where: str, value, *, positive: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where} must be a number, got {value!r}")
+    value = float(value)
+    if not math.isfinite(value) or (positive and value <= 0):
+        raise ConfigError(f"{where} must be a {'positive ' if positive else ''}finite number, "
+                          f"got {value!r}")
+    return value
+
+
+def study_from_dict(data: dict, *, base_dir: str | os.PathLike = ".",
+                    default_name: str = "study") -> StudyConfig:
+    """Resolve a study from its TOML content (see the module docstring)."""
+    from ..control import get_law
+    from ..excitation import frequency_grid
+    from ..parameters import load_parameters, parameters_from_dict
+
+    for key, value in data.items():
+        if key not in _SECTIONS:
+            raise ConfigError(str(did_you_mean(key, list(_SECTIONS), what="section")))
+        if not isinstance(value, dict):
+            raise ConfigError(f"[{key}] must be a table")
+        allowed = _SECTIONS[key]
+        for sub in value if allowed is not None else ():
+            if sub not in allowed:
+                raise ConfigError(f"[{key}] " + str(did_you_mean(sub, allowed, what="key")))
+    study = data.get("study", {})
+    name = str(study.get("name", default_name))
+    metric = study.get("metric", "transmissibility")
+    if metric not in METRICS:
+        raise did_you_mean(metric, METRICS, what="metric")
+
+    pdata = dict(data.get("parameters", {}))
+    base = ParameterSet()
+    if "file" in pdata:
+        file = Path(base_dir) / str(pdata.pop("file"))
+        base = load_parameters(file)
+    if pdata:
+        base = parameters_from_dict(pdata, base=base)
+
+    fdata = data.get("frequencies", {})
+    if "freqs" in fdata:
+        if set(fdata) - {"freqs"}:
+            raise ConfigError("[frequencies] takes freqs or fmin/fmax/count/log, not both")
+        freqs = fdata["freqs"]
+        if not isinstance(freqs, list) or not freqs:
+            raise ConfigError("[frequencies] freqs must be a non-empty list of numbers")
+        grid = [_number("[frequencies] freqs", f) for f in freqs]
+    else:
+        count = fdata.get("count", 40)
+        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+            raise ConfigError(f"[frequencies] count must be a positive integer, got {count!r}")
+        grid = frequency_grid(_number("[frequencies] fmin", fdata.get("fmin", 0.5)),
+                              _number("[frequencies] fmax", fdata.get("fmax", 20.0)), count,
+                              log=bool(fdata.get("log", False))).tolist()
+
+    sdata = dict(data.get("simulation", {}))
+    for key in ("duration", "dt", "controller_period"):
+        if key in sdata:
+            sdata[key] = _number(f"[simulation] {key}", sdata[key])
+    if "settle" in sdata:
+        sdata["settle"] = _number("[simulation] settle", sdata["settle"], positive=False)
+    if "evaluation" in sdata:
+        from ..simulate import EVALUATION_MODES
+
+        if sdata["evaluation"] not in EVALUATION_MODES:
+            raise did_you_mean(sdata["evaluation"], EVALUATION_MODES, what="evaluation mode")
+    sim = simulation_settings(**sdata)
+    amplitude = _number("[excitation] amplitude",
+                        data.get("excitation", {}).get("amplitude", 0.005))
+
+    variables = []
+    fields = base.field_names()
+    for vname, spec in data.get("vary", {}).items():
+        variables.append(_variable(vname, spec, base, fields, get_law))
+    laws_given = "laws" in study
+    law_var = any(v.is_law for v in variables)
+    if laws_given and law_var:
+        raise ConfigError("give the laws either in [study] laws or in [vary] law, not both")
+    laws: tuple[str, ...] = ()
+    if laws_given:
+        raw = study["laws"]
+        if isinstance(raw, str):
+            raw = [raw]
+        if not isinstance(raw, list) or not raw:
+            raise ConfigError("[study] laws must be a non-empty list of law names")
+        laws = tuple(dict.fromkeys(get_law(str(l)).name for l in raw))
+    elif not law_var:
+        raise ConfigError("no law: give [study] laws = [...] or [vary] law = [...]")
+    return StudyConfig(name=name, laws=laws, variables=tuple(variables),
+                       frequency_hz=tuple(float(f) for f in grid), amplitude=amplitude,
+                       simulation=sim, base=base, metric=metric)
+
+
+def _variable(name: str, spec, base: ParameterSet, fields: list[str], get_law) -> StudyVariable:
+    where = f"[vary] {name}"
+    if name == "law":
+        if not isinstance(spec, list) or not spec:
+            raise ConfigError(f"{where} must be a non-empty list of law names")
+        return StudyVariable("law", tuple(dict.fromkeys(get_law(str(l)).name for l in spec)))
+    if name != "amplitude" and name not in fields:
+        raise ConfigError(str(did_you_mean(name, ["law", "amplitude", *fields],
+                                           what="study variable")))
+    if name == "amplitude":
+        base_value = None
+    else:
+        section = next(s for s in (base.vehicle, base.damper, base.control)
+                       if hasattr(s, name))
+        base_value = getattr(section, name)
+    relative = None
+    if isinstance(spec, dict):
+        if set(spec) != {"relative"}:
+            raise ConfigError(f"{where}: a table takes one key, relative = [factors]")
+        relative = spec["relative"]
+        if not isinstance(relative, list) or not relative:
+            raise ConfigError(f"{where}: relative must be a non-empty list of factors")
+        relative = tuple(_number(f"{where} relative", r) for r in relative)
+        if name == "amplitude":
+            raise ConfigError(f"{where}: give amplitudes in metres, not relative")
+        if base_value is None:
+            raise ConfigError(f"{where}: the base value is unset; give absolute values")
+        if isinstance(base_value, tuple):
+            values = tuple(tuple(r * x for x in base_value) for r in relative)
+        else:
+            values = tuple(r * float(base_value) for r in relative)
+    elif isinstance(spec, list) and spec:
+        if isinstance(base_value, tuple):
+            if not all(isinstance(v, list) for v in spec):
+                raise ConfigError(f"{where}: {name} is a list; give a list of lists")
+            values = tuple(tuple(_number(where, x, positive=False) for x in v) for v in spec)
+        else:
+            values = tuple(_number(where, v, positive=False) for v in spec)
+    else:
+        raise ConfigError(f"{where} must be a non-empty list of values or "
+                          f"{{ relative = [factors] }}")
+    if len(set(values)) != len(values):
+        raise ConfigError(f"{where} repeats a value")
+    return StudyVariable(name, values, relative)
+
+
+# -- running -------------------------------------------------------------------------------
+def run_group(item: tuple) -> dict:
+    """Worker task: one scenario group ``(index, laws, freqs, params, amplitude, sim)``.
+
+    Returns ``{"index", "rows", "crossovers"}``, rows in law-then-frequency order.
+    """
+    from ..control import get_law
+    from .sweep import run_sweep
+
+    index, laws, freqs, params, amplitude, sim = item
+    sweep = run_sweep(list(laws), list(freqs), params=params, amplitude=amplitude, **sim)
+    res = sweep.result
+    arrays = {m: getattr(res, m) for m in METRICS}
+    status = res.status
+    rows = []
+    for i, law in enumerate(res.laws):
+        sel = get_law(law).selector
+        sel_hz = getattr(sweep.params.control, sel) if sel else None
+        for j, f in enumerate(res.frequency_hz):
+            row = {"law": law, "frequency_hz": float(f),
+                   "selector_hz": float("nan") if sel_hz is None else float(sel_hz)}
+            row.update({m: float(arrays[m][i, j]) for m in METRICS})
+            row["status"] = int(status[i, j])
+            rows.append(row)
+    crossovers = [{"group": index, "parameter": c.parameter, "frequency_hz": c.frequency_hz,
+                   "laws": list(c.laws), "grid": c.grid} for c in sweep.crossovers]
+    return {"index": index, "rows": rows, "crossovers": crossovers}
+
+
+def run_study(config: StudyConfig, out_dir=None, *, executor=None,
+              progress: Callable[[int, int], None] | None = None,
+              plot: bool = True) -> StudyResult:
+    """Run every scenario of ``config``; write the table and plots to ``out_dir``.
+
+    Parameters
+    ----------
+    config : StudyConfig
+    out_dir : path, optional
+        Written: ``results.csv``, ``results.parquet`` (needs pyarrow), ``study.json`` and
+        ``plots/*.png``. ``None``: nothing is written.
+    executor : LocalExecutor or DaskExecutor, optional
+        Where the scenario groups run (default: here, one after the other).
+    progress : callable, optional
+        ``progress(groups_done, groups_total)``.
+
+    Returns
+    -------
+    StudyResult
+    """
+    from ..simulate import check_step_size
+    from .distributed import LocalExecutor
+
+    executor = executor or LocalExecutor()
+    if out_dir is not None:
+        _require_pyarrow()
+    t0 = time.perf_counter()
+    groups = config.groups()
+    sim = config.simulation
+    check_step_size([g["params"] for g in groups], sim["dt"], max(config.frequency_hz))
+    laws = config.law_values
+    items = [(g["index"], laws, config.frequency_hz, g["params"], g["amplitude"], sim)
+             for g in groups]
+    if isinstance(executor, LocalExecutor):
+        parts = []
+        for k, item in enumerate(items):
+            parts.append(run_group(item))
+            if progress:
+                progress(k + 1, len(items))
+    else:
+        parts = executor.map(run_group, items)
+        if progress:
+            progress(len(items), len(items))
+    gv = config.group_variables
+    var_columns = []
+    for v in gv:
+        var_columns.append(v.name)
+        if v.relative is not None:
+            var_columns.append(f"{v.name}_relative")
+    columns = ("group", *var_columns, "law", "frequency_hz", "selector_hz", *METRICS,
+               "status")
+    rows, crossovers = [], []
+    for g, part in zip(groups, parts):
+        fixed: dict[str, Any] = {"group": g["index"]}
+        for v, i in zip(gv, g["values"]):
+            fixed[v.name] = v.label(i)
+            if v.relative is not None:
+                fixed[f"{v.name}_relative"] = v.relative[i]
+        for r in part["rows"]:
+            rows.append({**fixed, **r})
+        crossovers.extend(part["crossovers"])
+    result = StudyResult(config=config, rows=rows, columns=columns,
+                         out_dir=None if out_dir is None else Path(out_dir),
+                         wall_time_s=time.perf_counter() - t0, crossovers=crossovers)
+    if out_dir is not None:
+        _write(result, executor, plot=plot)
+    return result
+
+
+def _require_pyarrow() -> None:
+    try:
+        import pyarrow  # noqa: F401
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        raise ConfigError("the study's Parquet table needs pyarrow: "
+                          "pip install 'raildamp[parquet]'") from None
+
+
+def _write(result: StudyResult, executor, *, plot: bool) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from ..parameters.toml_io import atomic_write_text
+    from ..simulate.result import provenance
+
+    out = result.out_dir
+    out.mkdir(parents=True, exist_ok=True)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(result.columns), lineterminator="\n")
+    writer.writeheader()
+    for row in result.rows:
+        writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in row.items()})
+    atomic_write_text(out / "results.csv", buf.getvalue())
+    table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
+    tmp = out / ".results.parquet.tmp"
+    pq.write_table(table, tmp)
+    os.replace(tmp, out / "results.parquet")
+    doc = {"study": result.config.describe(), "crossovers": result.crossovers,
+           "rows": len(result.rows), "columns": list(result.columns),
+           "executor": executor.describe(),
+           "provenance": provenance(wall_time_s=result.wall_time_s)}
+    atomic_write_text(out / "study.json", json.dumps(doc, indent=1, allow_nan=True) + "\n")
+    if plot:
+        for name, (fig, _) in study_plots(result).items():
+            (out / "plots").mkdir(exist_ok=True)
+            tmp = out / "plots" / f".{name}.tmp.png"
+            fig.savefig(tmp, dpi=110)
+            os.replace(tmp, out / "plots" / f"{name}.png")
+
+
+def _reference_index(v: StudyVariable, base: ParameterSet) -> int:
+    """Index of the value equal to the base value (factor 1), else the middle one."""
+    if v.relative is not None and 1.0 in v.relative:
+        return v.relative.index(1.0)
+    if v.name not in ("law", "amplitude"):
+        section = next(s for s in (base.vehicle, base.damper, base.control) if hasattr(s, v.name))
+        b = getattr(section, v.name)
+        if b in v.values:
+            return v.values.index(b)
+    return (len(v.values) - 1) // 2
+
+
+def study_plots(result: StudyResult) -> dict:
+    """``{name: (figure, axes)}``: one plot per swept variable, and ``frequency``."""
+    from ..plotting.tuning import plot_study_variable
+
+    cfg = result.config
+    metric = cfg.metric
+    gv = cfg.group_variables
+    ref = {v.name: _reference_index(v, cfg.base) for v in gv}
+    laws = cfg.law_values
+    groups = {}
+    for r in result.rows:
+        groups.setdefault(r["group"], []).append(r)
+    combos = {g["index"]: g["values"] for g in cfg.groups()}
+
+    def band_mean(group: int, law: str) -> float:
+        vals = [r[metric] for r in groups[group] if r["law"] == law]
+        return float(np.mean(vals))
+
+    def group_with(overrides: dict) -> int:
+        want = tuple(overrides.get(v.name, ref[v.name]) for v in gv)
+        return next(i for i, idx in combos.items() if idx == want)
+
+    def note(skip: str | None) -> str:
+        parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}" for v in gv if v.name != skip]
+        return ("others at " + ", ".join(parts)) if parts else ""
+
+    plots = {}
+    for v in gv:
+        series = {law: [band_mean(group_with({v.name: i}), law) for i in range(len(v.values))]
+                  for law in laws}
+        xs = list(v.relative) if v.relative is not None else [v.label(i) for i in
+                                                              range(len(v.values))]
+        xlabel = f"{v.name} (relative)" if v.relative is not None else v.name
+        plots[v.name] = plot_study_variable(xs, series, variable=xlabel,
+                                            metric=f"mean {metric} over the grid",
+                                            note=note(v.name))
+    g0 = group_with({})
+    if any(v.is_law for v in cfg.variables):
+        plots["law"] = plot_study_variable(list(laws), {"band mean": [band_mean(g0, l)
+                                                                      for l in laws]},
+                                           variable="law", metric=f"mean {metric} over the grid",
+                                           note=note(None))
+    freqs = list(cfg.frequency_hz)
+    series = {law: [r[metric] for r in groups[g0] if r["law"] == law] for law in laws}
+    plots["frequency"] = plot_study_variable(freqs, series, variable="frequency [Hz]",
+                                             metric=metric, note=note(None))
+    return plots
