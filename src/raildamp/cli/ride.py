@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
     from .sweep import expand_laws
-    from .track import figure_bytes, plot_path, require_matplotlib, write_bytes_atomic
+    from .track import atomic_write_bytes, figure_bytes, plot_path, require_matplotlib
 
     laws = expand_laws(args.law)
     speeds = np.asarray(args.speed_kmh, dtype=float)
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(result.to_csv_text())
     if figure is not None:
-        write_bytes_atomic(plot, figure)
+        atomic_write_bytes(plot, figure)
 
     t = result.settings["track"]
     for key, info in result.selector_frequencies.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .._io import atomic_write_bytes
 from ..errors import ConfigError, ParameterError
 from ._common import number, positive_int, positive_number
 
@@ -78,27 +79,6 @@ def require_matplotlib() -> None:
         import matplotlib  # noqa: F401
     except ImportError:
         raise ConfigError("--plot needs matplotlib (pip install matplotlib)") from None
-
-
-def write_bytes_atomic(path: str, data: bytes) -> None:
-    """Write ``data`` through a temporary file in the same folder and a rename."""
-    import os
-    import tempfile
-    from pathlib import Path
-
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 
 def figure_bytes(fig, path: str) -> bytes:
@@ -187,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(_csv_text(track))
     if figure is not None:
-        write_bytes_atomic(plot, figure)
+        atomic_write_bytes(plot, figure)
         parts.append(f"plot: {plot}")
     for line in parts:
         print(line, file=sys.stderr)

@@ -31,13 +31,12 @@ from __future__ import annotations
 
 import functools
 import math
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, did_you_mean
 from .spectra import TrackSpectrum, get_spectrum
 
@@ -346,17 +345,7 @@ class TrackIrregularity:
         header = f"position_m,{_column_name(self.component, self.unit)}\n"
         lines = [header] + [f"{a:.17g},{b:.17g}\n"
                             for a, b in zip(self.position_m, self.irregularity_m)]
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                fh.writelines(lines)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
+        atomic_write_text(path, "".join(lines))
         return path
 
 

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
 import tomllib
 from pathlib import Path
 from typing import Any
 
+from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, did_you_mean
 from .sets import DamperLimits, LawParameters, ParameterSet, VehicleParameters
 
@@ -68,26 +68,9 @@ def load_parameters(path: str | os.PathLike) -> ParameterSet:
     return parameters_from_dict(data)
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-
-
 def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:
     """Write ``params`` as TOML, with the unit of each key in a comment."""
-    lines = [f"# raildamp parameter set (SI units)", f"source = {_toml_value(params.source)}", ""]
+    lines = ["# raildamp parameter set (SI units)", f"source = {_toml_value(params.source)}", ""]
     for section, values in params.to_dict().items():
         if section == "source":
             continue

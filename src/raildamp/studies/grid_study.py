@@ -443,7 +443,7 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from ..parameters.toml_io import atomic_write_text
+    from .._io import atomic_path, atomic_write_text
     from ..simulate.result import provenance
 
     out = result.out_dir
@@ -455,9 +455,8 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
         writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in row.items()})
     atomic_write_text(out / "results.csv", buf.getvalue())
     table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
-    tmp = out / ".results.parquet.tmp"
-    pq.write_table(table, tmp)
-    os.replace(tmp, out / "results.parquet")
+    with atomic_path(out / "results.parquet") as tmp:
+        pq.write_table(table, tmp)
     doc = {"study": result.config.describe(), "crossovers": result.crossovers,
            "rows": len(result.rows), "columns": list(result.columns),
            "executor": executor.describe(),
@@ -466,9 +465,8 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     if plot:
         for name, (fig, _) in study_plots(result).items():
             (out / "plots").mkdir(exist_ok=True)
-            tmp = out / "plots" / f".{name}.tmp.png"
-            fig.savefig(tmp, dpi=110)
-            os.replace(tmp, out / "plots" / f"{name}.png")
+            with atomic_path(out / "plots" / f"{name}.png") as tmp:
+                fig.savefig(tmp, dpi=110, format="png")
 
 
 def _reference_index(v: StudyVariable, base: ParameterSet) -> int:

@@ -35,9 +35,7 @@ import hashlib
 import io
 import json
 import math
-import os
 import pickle
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -45,6 +43,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .._io import atomic_path, atomic_write_bytes, atomic_write_text
 from ..control import get_law
 from ..errors import ConfigError, ParameterError, SimulationError, did_you_mean
 from ..parameters import ParameterSet
@@ -381,20 +380,6 @@ class TuneResult:
 
 
 # -- checkpoint ------------------------------------------------------------------------------
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def _load_checkpoint(out_dir: Path, config: TuneConfig) -> dict | None:
     path = out_dir / CHECKPOINT_NAME
     if not path.exists():
@@ -527,7 +512,7 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
 
     def save() -> None:
         state["wall_time_s"] = wall_before + (time.perf_counter() - session_start)
-        _atomic_write_bytes(out_dir / CHECKPOINT_NAME, pickle.dumps(state))
+        atomic_write_bytes(out_dir / CHECKPOINT_NAME, pickle.dumps(state))
         _write_history(out_dir / "history.csv", state["records"], space)
 
     def finish_generation(x, param_sets, values, bad):
@@ -655,7 +640,6 @@ def _history_row(r: dict, space: SearchSpace) -> dict:
 
 
 def _write_history(path: Path, records: list[dict], space: SearchSpace) -> None:
-    from ..parameters.toml_io import atomic_write_text
 
     buf = io.StringIO()
     columns = ["evaluation", "generation", "objective", "best_so_far", "diverged",
@@ -672,7 +656,6 @@ def _write_history(path: Path, records: list[dict], space: SearchSpace) -> None:
 
 def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> None:
     from ..parameters import save_parameters
-    from ..parameters.toml_io import atomic_write_text
 
     config, out = result.config, result.out_dir
     space = config.space
@@ -713,6 +696,5 @@ def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> 
                                   generation=[r["generation"] for r in result.history],
                                   objective=f"{config.objective.name} [{config.objective.unit}]",
                                   title=f"{config.law}: {config.optimizer}, seed {config.seed}")
-        tmp = out / ".convergence.png.tmp.png"
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, out / "convergence.png")
+        with atomic_path(out / "convergence.png") as tmp:
+            fig.savefig(tmp, dpi=120, format="png")
