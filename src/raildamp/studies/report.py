@@ -20,7 +20,6 @@ import io
 import json
 import math
 import os
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,6 +27,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .._io import atomic_write_bytes, atomic_write_text
 from ..parameters import ParameterSet
 from ._document import Document, to_html, to_markdown
 from .claims import PERCENTAGE_CONVENTION, ClaimResult
@@ -50,32 +50,13 @@ _UNITS = {"carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m"
 
 
 # -- atomic files ----------------------------------------------------------------------------
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 def _write_bytes(path: Path, data: bytes) -> None:
-    """Write through a temporary file in the same folder and a rename (as
-    :func:`~raildamp.parameters.toml_io.atomic_write_text`), with the usual permissions."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    """Temporary file in the same folder, then a rename (:mod:`raildamp._io`)."""
+    atomic_write_bytes(path, data)
 
 
 def _write_text(path: Path, text: str) -> None:
-    _write_bytes(path, text.encode("utf-8"))
+    atomic_write_text(path, text)
 
 
 def _json(obj: Any) -> str:
