@@ -1,4 +1,10 @@
-"""Studies built on the engine: sweeps (with crossovers), reproduction, tuning, grids."""
+"""Studies built on the engine: sweeps (with crossovers), the paper's reproduction, tuning,
+declared parameter grids, and ride comfort on track.
+
+The heavier studies are imported from their modules on demand (``raildamp.studies.tune``,
+``raildamp.studies.grid_study``, ``raildamp.studies.ride``, ``raildamp.studies.reproduce``)
+so that ``import raildamp`` stays fast.
+"""
 
 from .sweep import (
     Crossover as Crossover,
@@ -6,3 +12,22 @@ from .sweep import (
     carbody_resonance_hz as carbody_resonance_hz,
     run_sweep as run_sweep,
 )
+
+_LAZY = {
+    "run_reproduction": "reproduce", "Reproduction": "reproduce",
+    "run_tune": "tune", "TuneConfig": "tune", "TuneResult": "tune",
+    "run_study": "grid_study", "load_study": "grid_study", "StudyResult": "grid_study",
+    "run_ride": "ride", "RideResult": "ride",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_LAZY])
