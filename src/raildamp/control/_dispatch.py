@@ -1,8 +1,7 @@
-"""Compiled dispatch from a law id to the built-in law kernels, over a block of lanes.
+"""The built-in law kernels by id, and a scalar dispatch over them.
 
-The engine advances ``LANES`` scenarios of one controller in lock-step; the law is picked
-once per call and its (inlined, branch-free) body runs in a loop over the lanes that the
-compiler vectorises. One switch is compiled once (and cached) instead of one engine per law.
+The engine compiles one block kernel per law (``simulate._kernel.block_kernel``) with the
+law's scalar kernel inlined into its lane loop, so there is no switch in the inner loop.
 """
 
 from .._jit import jit
@@ -18,48 +17,13 @@ from .new_skyhook import new_skyhook_damping
 from .passive import passive_damping
 from .skyhook import skyhook_damping
 
+#: Scalar kernel of each built-in law, indexed by its ``law_id``.
+LAW_KERNELS = (passive_damping, skyhook_damping, dv_damping, sh_dv_damping,
+               new_skyhook_damping, new_dv_damping, new_sh_dv_damping, groundhook_damping,
+               sh_gh_damping, add_damping, sh_add_damping)
+
 #: Law ids whose coefficient depends on the carbody acceleration (the mixed laws, ADD).
 USES_ACCELERATION = (3, 6, 9, 10)
-
-
-@jit
-def evaluate_lanes(law_id, z, d, vr, v_body, a_body, p, c, n):
-    """``z[c + l] = law(z[d + l], z[vr + l], z[v_body + l], z[a_body + l], p)`` for the
-    ``n`` lanes of a block (rows of the flat scratch array ``z`` given by their offsets;
-    offsets instead of array views keep the engine free of reference counting)."""
-    if law_id == 0:
-        for i in range(n):
-            z[c + i] = passive_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 1:
-        for i in range(n):
-            z[c + i] = skyhook_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 2:
-        for i in range(n):
-            z[c + i] = dv_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 3:
-        for i in range(n):
-            z[c + i] = sh_dv_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 4:
-        for i in range(n):
-            z[c + i] = new_skyhook_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 5:
-        for i in range(n):
-            z[c + i] = new_dv_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 6:
-        for i in range(n):
-            z[c + i] = new_sh_dv_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 7:
-        for i in range(n):
-            z[c + i] = groundhook_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 8:
-        for i in range(n):
-            z[c + i] = sh_gh_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    elif law_id == 9:
-        for i in range(n):
-            z[c + i] = add_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-    else:
-        for i in range(n):
-            z[c + i] = sh_add_damping(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
 
 
 @jit

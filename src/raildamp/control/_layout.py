@@ -30,7 +30,7 @@ P_L = P_BETA + 8
 N_PACKED = P_L + 7
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def clip(x, cmin, cmax):
     """``max(cmin, min(cmax, x))``; NaN maps to ``cmin``. Written as two selects so that a
     loop over scenarios stays vectorisable."""
@@ -38,18 +38,44 @@ def clip(x, cmin, cmax):
     return y if y < cmax else cmax
 
 
-@jit(inline="always")
+@jit(forceinline=True)
+def ratio_or_cmin(numerator, vr, on, cmin, cmax):
+    """``clip(numerator/vr)`` if ``on`` else ``cmin``: the common tail of the ratio laws
+    (SH, DV and their variants). A mixed law selects its component's ``numerator`` and
+    ``on`` first and divides once. The division runs even when ``on`` is false (its
+    inf/NaN at ``vr = 0`` is then discarded by the select)."""
+    c = clip(numerator / vr, cmin, cmax)
+    return c if on else cmin
+
+
+@jit(forceinline=True)
+def _above(speed, threshold, gain_above, gain):
+    """``gain_above`` if ``speed > threshold`` else ``gain`` (operands loaded first: a load
+    under a branch would keep the engine's lane loop from vectorising)."""
+    return gain_above if speed > threshold else gain
+
+
+@jit(forceinline=True)
 def region_gain(speed, p, gains_index, thresholds_index):
     """Gain of the velocity region holding ``speed`` (borders belong to the lower region).
 
     Regions: ``speed ≤ T1 → g1``, ``T1 < speed ≤ T2 → g2``, …, ``speed > T_{n−1} → g_n``.
-    Unused threshold slots are packed as +inf, so the fixed-length loop below (unrolled
-    into selects by the compiler) never leaves the last used region.
+    Unused threshold slots are packed as +inf, so the fixed chain of selects below (one
+    per threshold slot, written out so that the engine's lane loop stays a flat,
+    vectorisable body) never leaves the last used region.
     """
     g = p[gains_index]
-    for i in range(MAX_REGIONS - 1):
-        g = p[gains_index + i + 1] if speed > p[thresholds_index + i] else g
+    g = _above(speed, p[thresholds_index], p[gains_index + 1], g)
+    g = _above(speed, p[thresholds_index + 1], p[gains_index + 2], g)
+    g = _above(speed, p[thresholds_index + 2], p[gains_index + 3], g)
+    g = _above(speed, p[thresholds_index + 3], p[gains_index + 4], g)
+    g = _above(speed, p[thresholds_index + 4], p[gains_index + 5], g)
+    g = _above(speed, p[thresholds_index + 5], p[gains_index + 6], g)
+    g = _above(speed, p[thresholds_index + 6], p[gains_index + 7], g)
     return g
+
+
+assert MAX_REGIONS == 8, "region_gain is written out for 8 regions"
 
 
 def empty_packed() -> np.ndarray:

@@ -5,7 +5,7 @@ from ._layout import P_CMAX, P_CMIN
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def add_damping(d, vr, v_body, a_body, p):
     """Acceleration-driven damping coefficient (on–off).
 
@@ -21,7 +21,9 @@ def add_damping(d, vr, v_body, a_body, p):
        optimal control algorithm for comfort-oriented semiactive suspensions. J. Dyn. Syst.
        Meas. Control 2005, 127(2), 218–229.
     """
-    return p[P_CMAX] if a_body * vr > 0.0 else p[P_CMIN]
+    cmin = p[P_CMIN]
+    cmax = p[P_CMAX]
+    return cmax if a_body * vr > 0.0 else cmin
 
 
 LAW = register(ControlLaw(

@@ -1,18 +1,25 @@
 """Displacement–velocity (DV) control (paper Eq. 5, after Yang et al.)."""
 
 from .._jit import jit
-from ._layout import P_CMAX, P_CMIN, P_KS, clip
+from ._layout import P_CMAX, P_CMIN, P_KS, ratio_or_cmin
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
+def dv_terms(stiffness, d, vr):
+    """``(−k·d, d·vr < 0)``: the numerator of ``c = clip(num/vr)`` and when it applies
+    (the condition is false when ``vr = 0``)."""
+    return -stiffness * d, d * vr < 0.0
+
+
+@jit(forceinline=True)
 def dv_gain(stiffness, d, vr, cmin, cmax):
     """``clip(−k·d/vr)`` if ``d·vr < 0`` else ``cmin``; ``vr = 0`` gives ``cmin``."""
-    c = clip(-stiffness * d / vr, cmin, cmax)
-    return c if d * vr < 0.0 else cmin  # the condition is false when vr == 0
+    numerator, on = dv_terms(stiffness, d, vr)
+    return ratio_or_cmin(numerator, vr, on, cmin, cmax)
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def dv_damping(d, vr, v_body, a_body, p):
     """Displacement–velocity damping coefficient.
 

@@ -5,7 +5,7 @@ from ._layout import P_CGND, P_CMAX, P_CMIN, clip
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def groundhook_damping(d, vr, v_body, a_body, p):
     """Groundhook damping coefficient (continuous form, like the paper's Eq. 4 skyhook).
 
@@ -23,8 +23,9 @@ def groundhook_damping(d, vr, v_body, a_body, p):
        of semi-active control of truck's suspension. Veh. Syst. Dyn. 1997, 27, 289–303.
     """
     v_bogie = v_body - vr
-    c = clip(-p[P_CGND] * v_bogie / vr, p[P_CMIN], p[P_CMAX])
-    return c if (-v_bogie * vr >= 0.0 and vr != 0.0) else p[P_CMIN]
+    cmin = p[P_CMIN]
+    c = clip(-p[P_CGND] * v_bogie / vr, cmin, p[P_CMAX])
+    return c if (-v_bogie * vr >= 0.0 and vr != 0.0) else cmin
 
 
 LAW = register(ControlLaw(

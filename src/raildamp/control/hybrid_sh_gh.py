@@ -5,7 +5,7 @@ from ._layout import P_CMAX, P_CMIN, P_CSKY, P_HYBRID_WEIGHT, clip
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def sh_gh_damping(d, vr, v_body, a_body, p):
     """Hybrid skyhook–groundhook damping coefficient.
 
@@ -26,8 +26,9 @@ def sh_gh_damping(d, vr, v_body, a_body, p):
     sigma_gnd = -v_bogie if -v_bogie * vr >= 0.0 else 0.0
     w = p[P_HYBRID_WEIGHT]
     force = p[P_CSKY] * (w * sigma_sky + (1.0 - w) * sigma_gnd)
-    c = clip(force / vr, p[P_CMIN], p[P_CMAX])
-    return c if vr != 0.0 else p[P_CMIN]
+    cmin = p[P_CMIN]
+    c = clip(force / vr, cmin, p[P_CMAX])
+    return c if vr != 0.0 else cmin
 
 
 LAW = register(ControlLaw(

@@ -5,7 +5,7 @@ from ._layout import P_CMAX, P_CMIN, P_OMEGA_SEL
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def sh_add_damping(d, vr, v_body, a_body, p):
     """Mixed skyhook / acceleration-driven damping coefficient (on–off).
 
@@ -24,7 +24,9 @@ def sh_add_damping(d, vr, v_body, a_body, p):
     sky_on = v_body * vr > 0.0
     add_on = a_body * vr > 0.0
     on = sky_on if a_body * a_body - w * w * v_body * v_body <= 0.0 else add_on
-    return p[P_CMAX] if on else p[P_CMIN]
+    cmin = p[P_CMIN]
+    cmax = p[P_CMAX]
+    return cmax if on else cmin
 
 
 LAW = register(ControlLaw(

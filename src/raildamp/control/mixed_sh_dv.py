@@ -1,13 +1,13 @@
 """Mixed SH–DV control with a frequency selector (paper Eq. 6)."""
 
 from .._jit import jit
-from ._layout import P_OMEGA_SEL
+from ._layout import P_CMAX, P_CMIN, P_CSKY, P_KS, P_OMEGA_SEL, ratio_or_cmin
 from .base import ControlLaw, register
-from .displacement_velocity import dv_damping
-from .skyhook import skyhook_damping
+from .displacement_velocity import dv_terms
+from .skyhook import skyhook_terms
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def sh_dv_damping(d, vr, v_body, a_body, p):
     """Mixed skyhook / displacement–velocity damping coefficient.
 
@@ -24,9 +24,14 @@ def sh_dv_damping(d, vr, v_body, a_body, p):
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 6.
     """
     w = p[P_OMEGA_SEL]
-    low = skyhook_damping(d, vr, v_body, a_body, p)
-    high = dv_damping(d, vr, v_body, a_body, p)
-    return low if a_body * a_body - w * w * v_body * v_body < 0.0 else high
+    sh = a_body * a_body - w * w * v_body * v_body < 0.0
+    # pick the component's numerator and condition, then divide once (the same value as
+    # evaluating SH and DV and picking one of them)
+    num_sh, on_sh = skyhook_terms(p[P_CSKY], vr, v_body)
+    num_dv, on_dv = dv_terms(p[P_KS], d, vr)
+    numerator = num_sh if sh else num_dv
+    on = on_sh if sh else on_dv
+    return ratio_or_cmin(numerator, vr, on, p[P_CMIN], p[P_CMAX])
 
 
 LAW = register(ControlLaw(

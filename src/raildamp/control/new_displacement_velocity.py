@@ -6,7 +6,7 @@ from .base import ControlLaw, register
 from .displacement_velocity import dv_gain
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def new_dv_damping(d, vr, v_body, a_body, p):
     """New displacement–velocity damping coefficient.
 

@@ -6,7 +6,7 @@ from .base import ControlLaw, register
 from .skyhook import skyhook_gain
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def new_skyhook_damping(d, vr, v_body, a_body, p):
     """New skyhook damping coefficient.
 

@@ -5,7 +5,7 @@ from ._layout import P_CS
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def passive_damping(d, vr, v_body, a_body, p):
     """Passive damping coefficient.
 

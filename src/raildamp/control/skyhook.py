@@ -1,18 +1,25 @@
 """Skyhook (SH) control, continuous form (paper Eq. 4)."""
 
 from .._jit import jit
-from ._layout import P_CMAX, P_CMIN, P_CSKY, clip
+from ._layout import P_CMAX, P_CMIN, P_CSKY, ratio_or_cmin
 from .base import ControlLaw, register
 
 
-@jit(inline="always")
+@jit(forceinline=True)
+def skyhook_terms(gain, vr, v_body):
+    """``(gain·ẏ1, ẏ1·vr ≥ 0 and vr ≠ 0)``: the numerator of ``c = clip(num/vr)`` and
+    when it applies (see :func:`~raildamp.control._layout.ratio_or_cmin`)."""
+    return gain * v_body, (v_body * vr >= 0.0) & (vr != 0.0)
+
+
+@jit(forceinline=True)
 def skyhook_gain(gain, vr, v_body, cmin, cmax):
     """``clip(gain·ẏ1/vr)`` if ``ẏ1·vr ≥ 0`` else ``cmin``; ``vr = 0`` gives ``cmin``."""
-    c = clip(gain * v_body / vr, cmin, cmax)  # inf/NaN at vr == 0 are masked below
-    return c if (v_body * vr >= 0.0 and vr != 0.0) else cmin
+    numerator, on = skyhook_terms(gain, vr, v_body)
+    return ratio_or_cmin(numerator, vr, on, cmin, cmax)  # inf/NaN at vr == 0 are masked
 
 
-@jit(inline="always")
+@jit(forceinline=True)
 def skyhook_damping(d, vr, v_body, a_body, p):
     """Skyhook damping coefficient.
 

@@ -7,31 +7,60 @@ failures are reported through the ``OUT_STATUS`` column (``STATUS_*`` codes).
 State per scenario: ``y1, ẏ1, y2, ẏ2`` (RK4-integrated), the damper energy ``E`` (a fifth
 RK4 state, ``Ė = c·vr²``), the held carbody acceleration ``a1h`` used by the laws, and the
 held coefficient ``c_hold`` of ``sampled`` evaluation.
+
+How it is fast
+--------------
+A *block* advances ``LANES`` scenarios of one controller in lock-step. One RK4 step of a
+block is one loop over its lanes whose body is the whole step (:func:`_lane_step_template`):
+the input (the sine advanced by an exact rotation, not a ``sin`` per stage), the four
+stages with the law at each, the end-of-step law and held acceleration, the divergence
+check and the metric sums. The body has no calls and no branches that depend on the lane
+(the laws are written as selects), so LLVM vectorises the lane loop (8 doubles per AVX-512
+register). The block's scratch is one flat array with row ``r`` of lane ``l`` at
+``z[r·W + l]``: one base pointer and constant offsets let the compiler prove that rows
+never alias; a built-in law reads its parameters from a tuple (:func:`_packed_tuple`), so
+no other memory is touched in the loop.
+
+The law is bound at compile time: one block kernel per law, made from the same source by
+rebinding its globals (:func:`block_kernel`), compiled on first use only and cached on
+disk. The pieces of a step that do not depend on the law are separate functions compiled
+once (``forceinline``: LLVM inlines them, numba's front end types them once), which keeps
+the per-law compile short. A block whose lanes all repeat one scenario (a lone case,
+padded) runs a one-lane kernel. The blocks of a batch are run by
+``numba.get_num_threads()`` threads (the kernels release the GIL), each taking the next
+block when it is done; a prange kernel would have to compile every law's kernel at once.
 """
 
 from __future__ import annotations
 
 import math
+import threading
 import types
 
 import numba
 import numpy as np
+from numba import types as nbtypes
+from numba.core import cgutils
+from numba.extending import intrinsic
 
-from ..control._dispatch import USES_ACCELERATION, evaluate_lanes
-from .._jit import jit, parallel_jit, prange
+from ..control._dispatch import LAW_KERNELS, USES_ACCELERATION
+from ..control._layout import N_PACKED
+from .._jit import jit
 
 # -- status codes ------------------------------------------------------------------------
 STATUS_OK = 0
 STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded DIVERGENCE_BOUND
 
 DIVERGENCE_BOUND = 1.0e6  #: |y| [m] or |ẏ| [m/s] above which a scenario counts as diverged
+ACCELERATION_BOUND = 1.0e12  #: |ÿ1| [m/s²] above which a scenario counts as diverged
 
 # -- excitation kinds ----------------------------------------------------------------------
 EXC_SINE = 0  #: yw = A·sin(2π f t); params (A, f, -, -)
 EXC_CHIRP = 1  #: yw = A·sin(2π (f0 t + (f1 − f0) t² / (2 T))); params (A, f0, f1, T)
 EXC_SAMPLED = 2  #: yw from a row of samples at dt/2 spacing; params unused
 
-#: Steps between exact re-evaluations of sin/cos in the rotation recurrence of the sine.
+#: Steps between exact evaluations of sin/cos in the rotation recurrence of the sine
+#: (counted from step 0 of the run, so a chunked run repeats the arithmetic of one run).
 SINE_RESYNC_STEPS = 1024
 
 # -- output columns ------------------------------------------------------------------------
@@ -53,17 +82,33 @@ OUT_N_SAMPLES = 14
 OUT_STATUS = 15
 OUT_FAIL_STEP = 16
 N_OUT = 17
+N_ACC = 14  #: OUT_ columns 0..13 are accumulated per step
 
 # -- state columns -------------------------------------------------------------------------
 S_Y1, S_V1, S_Y2, S_V2, S_A1, S_E, S_CHOLD = range(7)
 N_STATE = 7
 
-# -- history columns -----------------------------------------------------------------------
 #: Scenarios advanced in lock-step by one block (same controller, different input cases).
 LANES = 8
 
 HISTORY_SIGNALS = ("time_s", "y1_m", "v1_m_s", "a1_m_s2", "y2_m", "v2_m_s", "yw_m", "c_n_s_m")
 N_HIST = len(HISTORY_SIGNALS)
+
+# -- rows of a block's scratch array (row r of lane l at z[r·W + l], W the block width) --
+R_Y1, R_V1, R_Y2, R_V2, R_EN, R_A1H = range(6)  # state
+R_C_HOLD = 6  # coefficient held by sampled evaluation
+R_C_LAW = 7  # the law at the current state (and held acceleration)
+R_C_END = 8  # the coefficient at the end of the last step (law or held)
+R_D = 9  # relative displacement at the end of the last step
+R_VR = 10  # relative velocity at the end of the last step
+R_YW0, R_YWM, R_YWE, R_AW = 11, 12, 13, 14  # input at t, t + dt/2, t + dt; ÿw(t + dt)
+R_SIN, R_COS = 15, 16  # sin, cos of ω·t (rotation recurrence)
+R_ROT_C, R_ROT_S = 17, 18  # cos, sin of ω·dt/2
+R_AMP, R_NEG_AW2 = 19, 20  # A and −A·ω²
+R_FAIL = 21  # step (1-based, global) at which a lane diverged, 0 if it did not
+R_ENERGY_K0 = 22  # energy at the start of the metric window
+R_ACC = 23  # N_ACC rows of accumulated metrics (OUT_ columns 0..13)
+N_ROWS = R_ACC + N_ACC
 
 
 @jit
@@ -82,349 +127,574 @@ def _chirp_acceleration(amp, f0, f1, t_chirp, t):
     return amp * (2.0 * math.pi * rate * math.cos(phase) - dphase * dphase * math.sin(phase))
 
 
-# Scratch layout of a block: one flat array, row r of lane l at z[r·LANES + l]. One base
-# pointer with constant offsets lets the compiler prove the rows never alias, so the lane
-# loops vectorise (separate arrays or 2-D views would need run-time alias checks).
-Z_Y1 = 0 * LANES
-Z_V1 = 1 * LANES
-Z_Y2 = 2 * LANES
-Z_V2 = 3 * LANES
-Z_EN = 4 * LANES
-Z_A1H = 5 * LANES
-Z_C_HOLD = 6 * LANES
-Z_SY1 = 7 * LANES
-Z_SV1 = 8 * LANES
-Z_SY2 = 9 * LANES
-Z_SV2 = 10 * LANES
-Z_DV1 = 11 * LANES
-Z_DV2 = 12 * LANES
-Z_DE = 13 * LANES
-Z_BY1 = 14 * LANES
-Z_BV1 = 15 * LANES
-Z_BY2 = 16 * LANES
-Z_BV2 = 17 * LANES
-Z_BE = 18 * LANES
-Z_DD = 19 * LANES
-Z_VR = 20 * LANES
-Z_C = 21 * LANES
-Z_YW0 = 22 * LANES
-Z_YWM = 23 * LANES
-Z_YWE = 24 * LANES
-Z_S = 25 * LANES
-Z_CO = 26 * LANES
-Z_ROT_C = 27 * LANES
-Z_ROT_S = 28 * LANES
-Z_OMEGA = 29 * LANES
-Z_AMP = 30 * LANES
-Z_AW = 31 * LANES
-Z_C_END = 32 * LANES
-Z_ENERGY_K0 = 33 * LANES
-Z_FAIL = 34 * LANES
-Z_ACC = 35 * LANES  #: 14 rows of accumulated sums (OUT_ columns 0..13)
-N_Z = 49 * LANES
+#: Capacity of the on-stack copy of a user law's parameters (longer vectors are refused).
+PARAM_CAPACITY = 128
 
 
-@jit(inline="always")
-def _derivatives(ks, kp, inv_mc, inv_mb, z, y1, v1, y2, v2, yw, c, dv1, dv2, de):
-    """Right-hand side at a stage (rows of ``z`` given by offsets): ``dv1 = −F/mc``,
-    ``dv2 = (F − kp(y2 − yw))/mb``, ``de = c·vr²`` with ``F = ks·d + c·vr``."""
-    for l in range(LANES):
-        vr = z[v1 + l] - z[v2 + l]
-        f = ks * (z[y1 + l] - z[y2 + l]) + z[c + l] * vr
-        z[dv1 + l] = -f * inv_mc
-        z[dv2 + l] = (f - kp * (z[y2 + l] - z[yw + l])) * inv_mb
-        z[de + l] = z[c + l] * vr * vr
+@intrinsic
+def _packed_tuple(typingctx, arr):
+    """The first ``N_PACKED`` entries of a float64 array as a tuple. A built-in law reads
+    its parameters from this tuple: its entries are plain values to the compiler, loaded
+    once before the lane loop instead of at every stage (and a load from an array inside
+    the loop would need run-time aliasing checks against the scratch rows)."""
+    tupty = nbtypes.UniTuple(nbtypes.float64, N_PACKED)
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        intp = context.get_value_type(nbtypes.intp)
+        vals = [builder.load(builder.gep(ary.data, [intp(i)])) for i in range(N_PACKED)]
+        return context.make_tuple(builder, tupty, vals)
+
+    return tupty(arr), codegen
 
 
-@jit(inline="always")
-def _relative(z, y1, v1, y2, v2):
-    """Rows Z_DD, Z_VR = relative displacement and velocity of the given state rows."""
-    for l in range(LANES):
-        z[Z_DD + l] = z[y1 + l] - z[y2 + l]
-        z[Z_VR + l] = z[v1 + l] - z[v2 + l]
+@intrinsic
+def _stack_copy(typingctx, arr):
+    """A copy of (at most ``PARAM_CAPACITY`` entries of) a float64 array on the calling
+    kernel's stack, for a user law: the compiler can prove that the lane loop's stores
+    never touch it."""
+    arrty = nbtypes.Array(nbtypes.float64, 1, "C")
+
+    def codegen(context, builder, sig, args):
+        from numba.np.arrayobj import populate_array
+
+        src = context.make_array(sig.args[0])(context, builder, args[0])
+        intp = context.get_value_type(nbtypes.intp)
+        ptr = cgutils.alloca_once(builder, context.get_value_type(nbtypes.float64),
+                                  size=PARAM_CAPACITY)
+        n = builder.select(builder.icmp_signed("<", src.nitems, intp(PARAM_CAPACITY)),
+                           src.nitems, intp(PARAM_CAPACITY))
+        cgutils.memcpy(builder, ptr, src.data, n)
+        ary = context.make_array(arrty)(context, builder)
+        populate_array(ary, data=ptr, shape=[n], strides=[intp(8)], itemsize=intp(8),
+                       meminfo=None)
+        return ary._getvalue()
+
+    return arrty(arr), codegen
+
+
+def _packed_tuple_py(p):  # the same without the JIT
+    return tuple(p[:N_PACKED])
+
+
+def _stack_copy_py(p):
+    return p[:PARAM_CAPACITY].copy()
+
+
+# -- law-independent pieces of a step, compiled once and shared by every law's kernel;
+# LLVM inlines them into the lane loop (``z`` rows are addressed as ``z[row·w + l]``)
+
+@jit
+def _load(z, state, exc, n, w, half):
+    """Copy the block's state and input parameters into its scratch rows."""
+    for l in range(n):
+        z[R_Y1 * w + l] = state[l, S_Y1]
+        z[R_V1 * w + l] = state[l, S_V1]
+        z[R_Y2 * w + l] = state[l, S_Y2]
+        z[R_V2 * w + l] = state[l, S_V2]
+        z[R_A1H * w + l] = state[l, S_A1]
+        z[R_EN * w + l] = state[l, S_E]
+        z[R_C_HOLD * w + l] = state[l, S_CHOLD]
+        z[R_ENERGY_K0 * w + l] = state[l, S_E]
+        amp = exc[l, 0]
+        omega = 2.0 * math.pi * exc[l, 1]
+        z[R_AMP * w + l] = amp
+        z[R_NEG_AW2 * w + l] = -amp * omega * omega
+        z[R_ROT_C * w + l] = math.cos(omega * half)
+        z[R_ROT_S * w + l] = math.sin(omega * half)
 
 
 @jit
-def run_block(law_id, p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_steps, k0,
-              ctrl_steps, sampled, state, hist_every, hist, out):
-    """Integrate ``LANES`` scenarios of one controller for ``n_steps`` RK4 steps.
+def _store(z, state, out, n, w, n_samples):
+    """Copy the block's final state and metric sums out of its scratch rows."""
+    for l in range(n):
+        for i in range(N_ACC):
+            out[l, i] = z[(R_ACC + i) * w + l]
+        out[l, OUT_ENERGY] = z[R_EN * w + l] - z[R_ENERGY_K0 * w + l]
+        out[l, OUT_N_SAMPLES] = n_samples
+        out[l, OUT_STATUS] = STATUS_OK if z[R_FAIL * w + l] == 0.0 else STATUS_DIVERGED
+        out[l, OUT_FAIL_STEP] = z[R_FAIL * w + l]
+        state[l, S_Y1] = z[R_Y1 * w + l]
+        state[l, S_V1] = z[R_V1 * w + l]
+        state[l, S_Y2] = z[R_Y2 * w + l]
+        state[l, S_V2] = z[R_V2 * w + l]
+        state[l, S_A1] = z[R_A1H * w + l]
+        state[l, S_E] = z[R_EN * w + l]
+        state[l, S_CHOLD] = z[R_C_HOLD * w + l]
 
-    All arrays have ``LANES`` rows: ``exc`` (amplitude, f0, f1, T) per lane, ``rows`` the
-    row of ``inputs`` a sampled lane reads, ``state`` (``S_*`` columns, updated in place),
-    ``hist`` (``n_hist, N_HIST`` per lane) and ``out`` (``OUT_*`` columns). Steps are
-    numbered globally from ``k_offset`` (``t_k = k·dt``), so chunked runs repeat the
-    arithmetic of one run; samples after chunk-local step ``k0`` enter the sums.
+
+@jit
+def _sine_sync(z, exc, n, w, kg, dt):
+    """sin, cos of ω·t_kg: exact at the last multiple of SINE_RESYNC_STEPS, then advanced
+    by the same rotations as the step loop (so a chunk starting anywhere repeats them)."""
+    k_sync = kg - kg % SINE_RESYNC_STEPS
+    for l in range(n):
+        omega = 2.0 * math.pi * exc[l, 1]
+        s = math.sin(omega * (k_sync * dt))
+        co = math.cos(omega * (k_sync * dt))
+        rc = z[R_ROT_C * w + l]
+        rs = z[R_ROT_S * w + l]
+        for _ in range(kg - k_sync):
+            s, co, _sm, _cm = _rotate(s, co, rc, rs)
+        z[R_SIN * w + l] = s
+        z[R_COS * w + l] = co
+
+
+@jit(forceinline=True)
+def _rotate(s, co, rc, rs):
+    """Advance (sin, cos) by two half-step rotations: (s_end, c_end, s_mid, c_mid)."""
+    sm = s * rc + co * rs
+    cm = co * rc - s * rs
+    return sm * rc + cm * rs, cm * rc - sm * rs, sm, cm
+
+
+@jit
+def _chirp_rows(z, exc, n, w, t, half, dt):
+    """Input rows of a chirp at t, t + dt/2, t + dt."""
+    for l in range(n):
+        amp = z[R_AMP * w + l]
+        z[R_YW0 * w + l] = _chirp(amp, exc[l, 1], exc[l, 2], exc[l, 3], t)
+        z[R_YWM * w + l] = _chirp(amp, exc[l, 1], exc[l, 2], exc[l, 3], t + half)
+        z[R_YWE * w + l] = _chirp(amp, exc[l, 1], exc[l, 2], exc[l, 3], t + dt)
+        z[R_AW * w + l] = _chirp_acceleration(amp, exc[l, 1], exc[l, 2], exc[l, 3], t + dt)
+
+
+@jit
+def _sampled_rows(z, inputs, rows, n, w, k, inv_half_sq):
+    """Input rows of sampled inputs (samples at dt/2 spacing) for chunk-local step k."""
+    j = 2 * k + 2
+    n_in = inputs.shape[1]
+    for l in range(n):
+        r = rows[l]
+        z[R_YW0 * w + l] = inputs[r, j - 2]
+        z[R_YWM * w + l] = inputs[r, j - 1]
+        z[R_YWE * w + l] = inputs[r, j]
+        if j + 1 < n_in:
+            z[R_AW * w + l] = (inputs[r, j + 1] - 2.0 * inputs[r, j]
+                               + inputs[r, j - 1]) * inv_half_sq
+        else:
+            z[R_AW * w + l] = (inputs[r, j] - 2.0 * inputs[r, j - 1]
+                               + inputs[r, j - 2]) * inv_half_sq
+
+
+@jit(forceinline=True)
+def _input(z, i, w, is_sine):
+    """Input of lane ``i`` (its index in row 0) over the step: ``yw`` at t, t + dt/2,
+    t + dt and ``ÿw(t + dt)``; the sine's rotation is advanced (its rows are unused by
+    the other kinds, whose rows were filled before the lane loop)."""
+    s = z[R_SIN * w + i]
+    co = z[R_COS * w + i]
+    se, ce, sm, cm = _rotate(s, co, z[R_ROT_C * w + i], z[R_ROT_S * w + i])
+    z[R_SIN * w + i] = se
+    z[R_COS * w + i] = ce
+    amp = z[R_AMP * w + i]
+    # both sides are loaded/computed, then selected (a load under a branch would stop
+    # the lane loop from vectorising)
+    return (_pick(is_sine, amp * s, z[R_YW0 * w + i]), _pick(is_sine, amp * sm, z[R_YWM * w + i]),
+            _pick(is_sine, amp * se, z[R_YWE * w + i]),
+            _pick(is_sine, z[R_NEG_AW2 * w + i] * se, z[R_AW * w + i]))
+
+
+@jit(forceinline=True)
+def _pick(flag, a, b):
+    """``a if flag else b`` (a select)."""
+    return a if flag else b
+
+
+@jit(forceinline=True)
+def _rhs(ks, kp, inv_mc, inv_mb, d, vr, y2, yw, c):
+    """Right-hand side at a stage: ``(v̇1, v̇2, Ė)`` = ``(−F/mc, (F − kp(y2 − yw))/mb,
+    c·vr²)`` with ``F = ks·d + c·vr``."""
+    f = ks * d + c * vr
+    return -f * inv_mc, (f - kp * (y2 - yw)) * inv_mb, c * vr * vr
+
+
+@jit(forceinline=True)
+def _first(h, y1, v1, y2, v2, dv1, dv2, de):
+    """After stage 1: the RK4 sums ``b = k1`` and the stage-2 state ``x + h·k1``."""
+    return (v1, dv1, v2, dv2, de,
+            y1 + h * v1, v1 + h * dv1, y2 + h * v2, v2 + h * dv2)
+
+
+@jit(forceinline=True)
+def _middle(h, y1, v1, y2, v2, by1, bv1, by2, bv2, be, ky1, ky2, dv1, dv2, de):
+    """After stage 2 or 3: ``b += 2·k`` and the next stage's state ``x + h·k``."""
+    return (by1 + 2.0 * ky1, bv1 + 2.0 * dv1, by2 + 2.0 * ky2, bv2 + 2.0 * dv2,
+            be + 2.0 * de, y1 + h * ky1, v1 + h * dv1, y2 + h * ky2, v2 + h * dv2)
+
+
+@jit(forceinline=True)
+def _last(sixth, y1, v1, y2, v2, en, by1, bv1, by2, bv2, be, ky1, ky2, dv1, dv2, de):
+    """After stage 4: ``x + dt/6·(k1 + 2k2 + 2k3 + k4)``."""
+    return (y1 + sixth * (by1 + ky1), v1 + sixth * (bv1 + dv1), y2 + sixth * (by2 + ky2),
+            v2 + sixth * (bv2 + dv2), en + sixth * (be + de))
+
+
+@jit(forceinline=True)
+def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, inv_mc, aw, ywe, cmin, cmax):
+    """End of a step of lane ``i``: the held acceleration, the state and the metric sums
+    into the scratch rows; 1 if the lane diverged. The sums run from the first step; the
+    block clears them at the end of the settling time (:func:`_clear_sums`)."""
+    a1h = -(ks * d + c_end * vr) * inv_mc
+    z[R_Y1 * w + i] = y1
+    z[R_V1 * w + i] = v1
+    z[R_Y2 * w + i] = y2
+    z[R_V2 * w + i] = v2
+    z[R_EN * w + i] = en
+    z[R_A1H * w + i] = a1h
+    z[R_C_LAW * w + i] = c_law
+    z[R_C_END * w + i] = c_end
+    z[R_YWE * w + i] = ywe
+    force = c_end * vr
+    a = R_ACC * w + i
+    z[a + OUT_SUM_Y1_SQ * w] += y1 * y1
+    z[a + OUT_SUM_V1_SQ * w] += v1 * v1
+    z[a + OUT_SUM_A1_SQ * w] += a1h * a1h
+    z[a + OUT_SUM_AW_SQ * w] += aw * aw
+    z[a + OUT_SUM_YW_SQ * w] += ywe * ywe
+    z[a + OUT_SUM_D_SQ * w] += d * d
+    z[a + OUT_SUM_F_SQ * w] += force * force
+    z[a + OUT_N_CMIN * w] += 1.0 if c_end == cmin else 0.0
+    z[a + OUT_N_CMAX * w] += 1.0 if c_end == cmax else 0.0
+    m = z[a + OUT_MAX_Y1 * w]
+    z[a + OUT_MAX_Y1 * w] = abs(y1) if abs(y1) > m else m
+    m = z[a + OUT_MAX_V1 * w]
+    z[a + OUT_MAX_V1 * w] = abs(v1) if abs(v1) > m else m
+    m = z[a + OUT_MAX_A1 * w]
+    z[a + OUT_MAX_A1 * w] = abs(a1h) if abs(a1h) > m else m
+    m = z[a + OUT_MAX_D * w]
+    z[a + OUT_MAX_D * w] = abs(d) if abs(d) > m else m
+    ok = ((abs(y1) < DIVERGENCE_BOUND) & (abs(v1) < DIVERGENCE_BOUND)
+          & (abs(y2) < DIVERGENCE_BOUND) & (abs(v2) < DIVERGENCE_BOUND)
+          & (abs(a1h) < ACCELERATION_BOUND))
+    return 0 if ok else 1
+
+
+@jit
+def _clear_sums(z, w):
+    """Clear the metric sums (the samples so far were in the settling time)."""
+    for i in range(N_ACC * w):
+        z[R_ACC * w + i] = 0.0
+
+
+@jit
+def _mark_failures(z, n, w, kg):
+    """Record the first failing step of lanes that diverged; the number still running."""
+    n_ok = 0
+    for l in range(n):
+        ok = (abs(z[R_Y1 * w + l]) < DIVERGENCE_BOUND
+              and abs(z[R_V1 * w + l]) < DIVERGENCE_BOUND
+              and abs(z[R_Y2 * w + l]) < DIVERGENCE_BOUND
+              and abs(z[R_V2 * w + l]) < DIVERGENCE_BOUND
+              and abs(z[R_A1H * w + l]) < ACCELERATION_BOUND)
+        if not ok and z[R_FAIL * w + l] == 0.0:
+            z[R_FAIL * w + l] = kg + 1
+        if z[R_FAIL * w + l] == 0.0:
+            n_ok += 1
+    return n_ok
+
+
+@jit
+def _record(z, hist, n, w, row, t):
+    """One history row (``HISTORY_SIGNALS``) per lane."""
+    for l in range(n):
+        hist[l, row, 0] = t
+        hist[l, row, 1] = z[R_Y1 * w + l]
+        hist[l, row, 2] = z[R_V1 * w + l]
+        hist[l, row, 3] = z[R_A1H * w + l]
+        hist[l, row, 4] = z[R_Y2 * w + l]
+        hist[l, row, 5] = z[R_V2 * w + l]
+        hist[l, row, 6] = z[R_YWE * w + l]
+        hist[l, row, 7] = z[R_C_END * w + l]
+
+
+def _law_placeholder(d, vr, v_body, a_body, p):  # pragma: no cover - rebound per law
+    return p[0]
+
+
+#: Globals of the templates below that :func:`_specialise` rebinds.
+LAW = _law_placeholder  #: the law kernel, ``c = LAW(d, vr, v_body, a_body, p)``
+USES_ACCEL = True  #: whether LAW reads ``a_body`` (else the end-of-step value is reused)
+W = LANES  #: block width (lanes), fixes the scratch layout
+LANE_STEP = None  #: the law's :func:`_lane_step_template`
+PARAMS = _packed_tuple  #: how the law receives ``p``: :func:`_packed_tuple` or :func:`_stack_copy`
+
+
+def _lane_step_template(z, i, p, ks, kp, inv_mc, inv_mb, half, dt, sixth, is_sine, sampled,
+                        update_hold, cmin, cmax):
+    """One RK4 step of lane ``i``: the law at every stage (the law's value at the end of a
+    step is reused at the next step's start when it cannot depend on the held
+    acceleration); ``sampled`` evaluation holds ``c_hold`` instead. 1 if it diverged."""
+    y1 = z[R_Y1 * W + i]
+    v1 = z[R_V1 * W + i]
+    y2 = z[R_Y2 * W + i]
+    v2 = z[R_V2 * W + i]
+    a1h = z[R_A1H * W + i]
+    yw0, ywm, ywe, aw = _input(z, i, W, is_sine)
+    # stage 1, at the step's start
+    d = y1 - y2
+    vr = v1 - v2
+    if USES_ACCEL:
+        c_state = LAW(d, vr, v1, a1h, p)
+    else:
+        c_state = z[R_C_LAW * W + i]  # the law at this state, from the last step
+    c_hold = _pick(update_hold, c_state, z[R_C_HOLD * W + i])
+    z[R_C_HOLD * W + i] = c_hold
+    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, y2, yw0, _pick(sampled, c_hold, c_state))
+    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _first(half, y1, v1, y2, v2, dv1, dv2, de)
+    # stage 2
+    d = sy1 - sy2
+    vr = sv1 - sv2
+    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywm,
+                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _middle(
+        half, y1, v1, y2, v2, by1, bv1, by2, bv2, be, sv1, sv2, dv1, dv2, de)
+    # stage 3
+    d = sy1 - sy2
+    vr = sv1 - sv2
+    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywm,
+                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _middle(
+        dt, y1, v1, y2, v2, by1, bv1, by2, bv2, be, sv1, sv2, dv1, dv2, de)
+    # stage 4
+    d = sy1 - sy2
+    vr = sv1 - sv2
+    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywe,
+                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    y1, v1, y2, v2, en = _last(sixth, y1, v1, y2, v2, z[R_EN * W + i], by1, bv1, by2, bv2, be,
+                               sv1, sv2, dv1, dv2, de)
+    # end of step: the law at the new state, the held acceleration, the sums
+    d = y1 - y2
+    vr = v1 - v2
+    c_law = LAW(d, vr, v1, a1h, p)
+    return _finish(z, i, W, y1, v1, y2, v2, en, d, vr, c_law,
+                   _pick(sampled, c_hold, c_law), ks, inv_mc, aw, ywe, cmin, cmax)
+
+
+def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_steps, k0,
+                    ctrl_steps, sampled, state, hist_every, hist, out, n):
+    """Integrate the lanes of a block for ``n_steps`` RK4 steps.
+
+    ``p`` is the controller's packed parameter vector. The arrays have ``n == W`` rows
+    (blocks are always full; padding lanes repeat a case): ``exc`` (amplitude, f0, f1, T)
+    per lane, ``rows`` the row of ``inputs`` a sampled lane reads, ``state`` (``S_*``
+    columns, updated in place), ``hist`` (``n_hist, N_HIST`` per lane) and ``out``
+    (``OUT_*`` columns). Steps
+    are numbered globally from ``k_offset`` (``t_k = k·dt``), so chunked runs repeat the
+    arithmetic of one run; samples after chunk-local step ``k0`` enter the sums. Returns 0.
     """
-    W = LANES
-    z = np.zeros(N_Z)
-    acc = np.zeros(14 * W)  # OUT_ columns 0..13 accumulated per lane
-
+    z = np.zeros(N_ROWS * W)
+    q = PARAMS(p)  # what the law reads: a tuple (built-in laws) or a stack copy (user)
     half = 0.5 * dt
     sixth = dt / 6.0
     inv_mc = 1.0 / mc
     inv_mb = 1.0 / mb
     inv_half_sq = 1.0 / (half * half)
-    cmin = p[0]
-    cmax = p[1]
-    uses_accel = False
-    for u in USES_ACCELERATION:
-        if law_id == u:
-            uses_accel = True
-    for l in range(W):
-        z[Z_Y1 + l] = state[l, S_Y1]
-        z[Z_V1 + l] = state[l, S_V1]
-        z[Z_Y2 + l] = state[l, S_Y2]
-        z[Z_V2 + l] = state[l, S_V2]
-        z[Z_A1H + l] = state[l, S_A1]
-        z[Z_EN + l] = state[l, S_E]
-        z[Z_C_HOLD + l] = state[l, S_CHOLD]
-        z[Z_AMP + l] = exc[l, 0]
-        z[Z_OMEGA + l] = 2.0 * math.pi * exc[l, 1]
-        z[Z_ROT_C + l] = math.cos(z[Z_OMEGA + l] * half)
-        z[Z_ROT_S + l] = math.sin(z[Z_OMEGA + l] * half)
-        z[Z_ENERGY_K0 + l] = z[Z_EN + l]
+    cmin = q[0]
+    cmax = q[1]
+    is_sine = kind == EXC_SINE
     n_hist = hist.shape[1]
-    n_in = inputs.shape[1]
-    have_c_end = False  # c_end holds the law at the current state and held acceleration
-    n_samples = 0.0
-    n_ok = W
-
+    _load(z, state, exc, n, W, half)
+    for l in range(W):
+        y1 = z[R_Y1 * W + l]
+        v1 = z[R_V1 * W + l]
+        z[R_C_LAW * W + l] = LAW(y1 - z[R_Y2 * W + l], v1 - z[R_V2 * W + l], v1,
+                                 z[R_A1H * W + l], q)
+    k_done = 0
     for k in range(n_steps):
         kg = k_offset + k
-        t = kg * dt
-        # -- input at t, t + dt/2, t + dt
-        if kind == EXC_SINE:
-            if k % SINE_RESYNC_STEPS == 0:
-                for l in range(W):
-                    z[Z_S + l] = math.sin(z[Z_OMEGA + l] * t)
-                    z[Z_CO + l] = math.cos(z[Z_OMEGA + l] * t)
-            for l in range(W):
-                sm = z[Z_S + l] * z[Z_ROT_C + l] + z[Z_CO + l] * z[Z_ROT_S + l]
-                cm = z[Z_CO + l] * z[Z_ROT_C + l] - z[Z_S + l] * z[Z_ROT_S + l]
-                se = sm * z[Z_ROT_C + l] + cm * z[Z_ROT_S + l]
-                ce = cm * z[Z_ROT_C + l] - sm * z[Z_ROT_S + l]
-                z[Z_YW0 + l] = z[Z_AMP + l] * z[Z_S + l]
-                z[Z_YWM + l] = z[Z_AMP + l] * sm
-                z[Z_YWE + l] = z[Z_AMP + l] * se
-                z[Z_AW + l] = -z[Z_AMP + l] * z[Z_OMEGA + l] * z[Z_OMEGA + l] * se
-                z[Z_S + l] = se
-                z[Z_CO + l] = ce
+        k_done = k + 1
+        if is_sine:
+            if k == 0 or kg % SINE_RESYNC_STEPS == 0:
+                _sine_sync(z, exc, n, W, kg, dt)
         elif kind == EXC_CHIRP:
-            for l in range(W):
-                z[Z_YW0 + l] = _chirp(z[Z_AMP + l], exc[l, 1], exc[l, 2], exc[l, 3], t)
-                z[Z_YWM + l] = _chirp(z[Z_AMP + l], exc[l, 1], exc[l, 2], exc[l, 3], t + half)
-                z[Z_YWE + l] = _chirp(z[Z_AMP + l], exc[l, 1], exc[l, 2], exc[l, 3], t + dt)
-                z[Z_AW + l] = _chirp_acceleration(z[Z_AMP + l], exc[l, 1], exc[l, 2], exc[l, 3], t + dt)
+            _chirp_rows(z, exc, n, W, kg * dt, half, dt)
         else:
-            j = 2 * k + 2
-            for l in range(W):
-                r = rows[l]
-                z[Z_YW0 + l] = inputs[r, j - 2]
-                z[Z_YWM + l] = inputs[r, j - 1]
-                z[Z_YWE + l] = inputs[r, j]
-                if j + 1 < n_in:
-                    z[Z_AW + l] = (inputs[r, j + 1] - 2.0 * inputs[r, j] + inputs[r, j - 1]) * inv_half_sq
-                else:
-                    z[Z_AW + l] = (inputs[r, j] - 2.0 * inputs[r, j - 1] + inputs[r, j - 2]) * inv_half_sq
+            _sampled_rows(z, inputs, rows, n, W, k, inv_half_sq)
+        update_hold = sampled and kg % ctrl_steps == 0
 
-        if sampled:
-            if kg % ctrl_steps == 0:
-                _relative(z, Z_Y1, Z_V1, Z_Y2, Z_V2)
-                evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_V1, Z_A1H, p, Z_C_HOLD, W)
-            for l in range(W):
-                z[Z_C + l] = z[Z_C_HOLD + l]
-
-        # -- stage 1 (the end-of-step law value is reused when it cannot depend on a1h)
-        if not sampled:
-            if have_c_end and not uses_accel:
-                for l in range(W):
-                    z[Z_C + l] = z[Z_C_END + l]
-            else:
-                _relative(z, Z_Y1, Z_V1, Z_Y2, Z_V2)
-                evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_V1, Z_A1H, p, Z_C, W)
-        _derivatives(ks, kp, inv_mc, inv_mb, z, Z_Y1, Z_V1, Z_Y2, Z_V2, Z_YW0, Z_C, Z_DV1, Z_DV2, Z_DE)
-        for l in range(W):
-            z[Z_BY1 + l] = z[Z_V1 + l]
-            z[Z_BV1 + l] = z[Z_DV1 + l]
-            z[Z_BY2 + l] = z[Z_V2 + l]
-            z[Z_BV2 + l] = z[Z_DV2 + l]
-            z[Z_BE + l] = z[Z_DE + l]
-            z[Z_SY1 + l] = z[Z_Y1 + l] + half * z[Z_V1 + l]
-            z[Z_SV1 + l] = z[Z_V1 + l] + half * z[Z_DV1 + l]
-            z[Z_SY2 + l] = z[Z_Y2 + l] + half * z[Z_V2 + l]
-            z[Z_SV2 + l] = z[Z_V2 + l] + half * z[Z_DV2 + l]
-        # -- stage 2
-        if not sampled:
-            _relative(z, Z_SY1, Z_SV1, Z_SY2, Z_SV2)
-            evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_SV1, Z_A1H, p, Z_C, W)
-        _derivatives(ks, kp, inv_mc, inv_mb, z, Z_SY1, Z_SV1, Z_SY2, Z_SV2, Z_YWM, Z_C, Z_DV1, Z_DV2, Z_DE)
-        for l in range(W):
-            ty1 = z[Z_SV1 + l]
-            ty2 = z[Z_SV2 + l]
-            z[Z_BY1 + l] += 2.0 * ty1
-            z[Z_BV1 + l] += 2.0 * z[Z_DV1 + l]
-            z[Z_BY2 + l] += 2.0 * ty2
-            z[Z_BV2 + l] += 2.0 * z[Z_DV2 + l]
-            z[Z_BE + l] += 2.0 * z[Z_DE + l]
-            z[Z_SY1 + l] = z[Z_Y1 + l] + half * ty1
-            z[Z_SV1 + l] = z[Z_V1 + l] + half * z[Z_DV1 + l]
-            z[Z_SY2 + l] = z[Z_Y2 + l] + half * ty2
-            z[Z_SV2 + l] = z[Z_V2 + l] + half * z[Z_DV2 + l]
-        # -- stage 3
-        if not sampled:
-            _relative(z, Z_SY1, Z_SV1, Z_SY2, Z_SV2)
-            evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_SV1, Z_A1H, p, Z_C, W)
-        _derivatives(ks, kp, inv_mc, inv_mb, z, Z_SY1, Z_SV1, Z_SY2, Z_SV2, Z_YWM, Z_C, Z_DV1, Z_DV2, Z_DE)
-        for l in range(W):
-            ty1 = z[Z_SV1 + l]
-            ty2 = z[Z_SV2 + l]
-            z[Z_BY1 + l] += 2.0 * ty1
-            z[Z_BV1 + l] += 2.0 * z[Z_DV1 + l]
-            z[Z_BY2 + l] += 2.0 * ty2
-            z[Z_BV2 + l] += 2.0 * z[Z_DV2 + l]
-            z[Z_BE + l] += 2.0 * z[Z_DE + l]
-            z[Z_SY1 + l] = z[Z_Y1 + l] + dt * ty1
-            z[Z_SV1 + l] = z[Z_V1 + l] + dt * z[Z_DV1 + l]
-            z[Z_SY2 + l] = z[Z_Y2 + l] + dt * ty2
-            z[Z_SV2 + l] = z[Z_V2 + l] + dt * z[Z_DV2 + l]
-        # -- stage 4
-        if not sampled:
-            _relative(z, Z_SY1, Z_SV1, Z_SY2, Z_SV2)
-            evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_SV1, Z_A1H, p, Z_C, W)
-        _derivatives(ks, kp, inv_mc, inv_mb, z, Z_SY1, Z_SV1, Z_SY2, Z_SV2, Z_YWE, Z_C, Z_DV1, Z_DV2, Z_DE)
-        for l in range(W):
-            z[Z_Y1 + l] = z[Z_Y1 + l] + sixth * (z[Z_BY1 + l] + z[Z_SV1 + l])
-            z[Z_V1 + l] = z[Z_V1 + l] + sixth * (z[Z_BV1 + l] + z[Z_DV1 + l])
-            z[Z_Y2 + l] = z[Z_Y2 + l] + sixth * (z[Z_BY2 + l] + z[Z_SV2 + l])
-            z[Z_V2 + l] = z[Z_V2 + l] + sixth * (z[Z_BV2 + l] + z[Z_DV2 + l])
-            z[Z_EN + l] = z[Z_EN + l] + sixth * (z[Z_BE + l] + z[Z_DE + l])
-
-        # -- end of step: the law at the new state, then the held acceleration
-        _relative(z, Z_Y1, Z_V1, Z_Y2, Z_V2)
-        if sampled:
-            for l in range(W):
-                z[Z_C_END + l] = z[Z_C_HOLD + l]
-        else:
-            evaluate_lanes(law_id, z, Z_DD, Z_VR, Z_V1, Z_A1H, p, Z_C_END, W)
-            have_c_end = True
         bad = 0
         for l in range(W):
-            z[Z_A1H + l] = -(ks * z[Z_DD + l] + z[Z_C_END + l] * z[Z_VR + l]) * inv_mc
-            ok = (abs(z[Z_Y1 + l]) < DIVERGENCE_BOUND and abs(z[Z_V1 + l]) < DIVERGENCE_BOUND
-                  and abs(z[Z_Y2 + l]) < DIVERGENCE_BOUND and abs(z[Z_V2 + l]) < DIVERGENCE_BOUND
-                  and abs(z[Z_A1H + l]) < 1e12)
-            bad += 0 if ok else 1
-        if bad:
-            n_ok = 0
-            for l in range(W):
-                ok = (abs(z[Z_Y1 + l]) < DIVERGENCE_BOUND and abs(z[Z_V1 + l]) < DIVERGENCE_BOUND
-                      and abs(z[Z_Y2 + l]) < DIVERGENCE_BOUND and abs(z[Z_V2 + l]) < DIVERGENCE_BOUND
-                      and abs(z[Z_A1H + l]) < 1e12)
-                if not ok and z[Z_FAIL + l] == 0.0:
-                    z[Z_FAIL + l] = kg + 1
-                if z[Z_FAIL + l] == 0.0:
-                    n_ok += 1
-            if n_ok == 0:
-                break
+            bad += LANE_STEP(z, l, q, ks, kp, inv_mc, inv_mb, half, dt, sixth, is_sine,
+                             sampled, update_hold, cmin, cmax)
 
-        if k + 1 == k0:
+        if bad and _mark_failures(z, n, W, kg) == 0:
+            break
+        if k + 1 == k0:  # the metric window starts
+            _clear_sums(z, W)
             for l in range(W):
-                z[Z_ENERGY_K0 + l] = z[Z_EN + l]
-        if k + 1 > k0:
-            n_samples += 1.0
-            for l in range(W):
-                force = z[Z_C_END + l] * z[Z_VR + l]
-                z[Z_ACC + OUT_SUM_Y1_SQ * W + l] += z[Z_Y1 + l] * z[Z_Y1 + l]
-                z[Z_ACC + OUT_SUM_V1_SQ * W + l] += z[Z_V1 + l] * z[Z_V1 + l]
-                z[Z_ACC + OUT_SUM_A1_SQ * W + l] += z[Z_A1H + l] * z[Z_A1H + l]
-                z[Z_ACC + OUT_SUM_AW_SQ * W + l] += z[Z_AW + l] * z[Z_AW + l]
-                z[Z_ACC + OUT_SUM_YW_SQ * W + l] += z[Z_YWE + l] * z[Z_YWE + l]
-                z[Z_ACC + OUT_SUM_D_SQ * W + l] += z[Z_DD + l] * z[Z_DD + l]
-                z[Z_ACC + OUT_SUM_F_SQ * W + l] += force * force
-                z[Z_ACC + OUT_N_CMIN * W + l] += 1.0 if z[Z_C_END + l] == cmin else 0.0
-                z[Z_ACC + OUT_N_CMAX * W + l] += 1.0 if z[Z_C_END + l] == cmax else 0.0
-                z[Z_ACC + OUT_MAX_Y1 * W + l] = max(z[Z_ACC + OUT_MAX_Y1 * W + l], abs(z[Z_Y1 + l]))
-                z[Z_ACC + OUT_MAX_V1 * W + l] = max(z[Z_ACC + OUT_MAX_V1 * W + l], abs(z[Z_V1 + l]))
-                z[Z_ACC + OUT_MAX_A1 * W + l] = max(z[Z_ACC + OUT_MAX_A1 * W + l], abs(z[Z_A1H + l]))
-                z[Z_ACC + OUT_MAX_D * W + l] = max(z[Z_ACC + OUT_MAX_D * W + l], abs(z[Z_DD + l]))
+                z[R_ENERGY_K0 * W + l] = z[R_EN * W + l]
         if hist_every > 0 and (k + 1) % hist_every == 0:
             row = (k + 1) // hist_every - 1
             if row < n_hist:
-                for l in range(W):
-                    hist[l, row, 0] = t + dt
-                    hist[l, row, 1] = z[Z_Y1 + l]
-                    hist[l, row, 2] = z[Z_V1 + l]
-                    hist[l, row, 3] = z[Z_A1H + l]
-                    hist[l, row, 4] = z[Z_Y2 + l]
-                    hist[l, row, 5] = z[Z_V2 + l]
-                    hist[l, row, 6] = z[Z_YWE + l]
-                    hist[l, row, 7] = z[Z_C_END + l]
-
-    for l in range(W):
-        for i in range(14):
-            out[l, i] = z[Z_ACC + i * W + l]
-        out[l, OUT_ENERGY] = z[Z_EN + l] - z[Z_ENERGY_K0 + l]
-        out[l, OUT_N_SAMPLES] = n_samples
-        out[l, OUT_STATUS] = STATUS_OK if z[Z_FAIL + l] == 0.0 else STATUS_DIVERGED
-        out[l, OUT_FAIL_STEP] = z[Z_FAIL + l]
-        state[l, S_Y1] = z[Z_Y1 + l]
-        state[l, S_V1] = z[Z_V1 + l]
-        state[l, S_Y2] = z[Z_Y2 + l]
-        state[l, S_V2] = z[Z_V2 + l]
-        state[l, S_A1] = z[Z_A1H + l]
-        state[l, S_E] = z[Z_EN + l]
-        state[l, S_CHOLD] = z[Z_C_HOLD + l]
+                _record(z, hist, n, W, row, kg * dt + dt)
+    if k_done < k0:
+        _clear_sums(z, W)
+    _store(z, state, out, n, W, float(max(0, k_done - k0)))
     return 0
 
 
-@parallel_jit
-def run_batch(law_ids, law_params, model_params, exc_kind, exc_params, input_index, inputs,
-              dt, k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist, out,
-              n_par):
-    """Run every block of the batch. Block ``b`` covers scenario rows ``b·LANES`` to
-    ``(b+1)·LANES``; blocks are dealt to ``n_par`` parallel workers by striding so that each
-    worker gets a mix of laws and frequencies (load balance)."""
-    n_blocks = law_ids.shape[0]
-    for w in prange(n_par):
-        for b in range(w, n_blocks, n_par):
-            lo = b * LANES
-            hi = lo + LANES
-            run_block(law_ids[b], law_params[b], model_params[b, 0], model_params[b, 1],
-                      model_params[b, 2], model_params[b, 3], exc_kind[b], exc_params[lo:hi],
-                      inputs, input_index[lo:hi], dt, k_offset, n_steps, k0, ctrl_steps,
-                      sampled, states[lo:hi], hist_every, hist[lo:hi], out[lo:hi])
-    return 0
-
-
-def _rebind(func, **replacements):
-    """A copy of a (jitted) function's Python code with some globals replaced."""
+def _rebind(func, name=None, **replacements):
+    """A copy of a (jitted) function's Python code with some globals replaced (and a new
+    ``__qualname__``, which names its files in numba's on-disk cache)."""
     py = getattr(func, "py_func", func)
     glb = dict(py.__globals__)
     glb.update(replacements)
-    return types.FunctionType(py.__code__, glb, py.__name__, py.__defaults__, py.__closure__)
+    new = types.FunctionType(py.__code__, glb, name or py.__name__, py.__defaults__,
+                             py.__closure__)
+    new.__qualname__ = name or py.__qualname__
+    new.__doc__ = py.__doc__
+    return new
+
+
+def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True):
+    """The block kernel of ``width`` lanes with ``law`` (a ``forceinline`` kernel) in it."""
+    jitted = not numba.config.DISABLE_JIT
+    if user:
+        params = _stack_copy if jitted else _stack_copy_py
+    else:
+        params = _packed_tuple if jitted else _packed_tuple_py
+    fixed = dict(LAW=law, USES_ACCEL=bool(uses_accel), W=int(width))
+    step = _rebind(_lane_step_template, f"{name}_w{width}_lane", **fixed)
+    if jitted:
+        step = jit(step, cache=cache, forceinline=True)
+    block = _rebind(_block_template, f"{name}_w{width}", LANE_STEP=step, PARAMS=params,
+                    **fixed)
+    return jit(block, cache=cache) if jitted else block
+
+
+_BLOCKS: dict[tuple[int, int], object] = {}
+_BLOCKS_LOCK = threading.Lock()
+
+
+def block_kernel(law_id: int, width: int = LANES):
+    """The block kernel of built-in law ``law_id`` over ``width`` lanes (``LANES``, or 1
+    for a block whose lanes are all the same scenario), made on first use; compiled on its
+    first call, or loaded from numba's on-disk cache."""
+    key = (int(law_id), int(width))
+    with _BLOCKS_LOCK:
+        if key not in _BLOCKS:
+            _BLOCKS[key] = _specialise(LAW_KERNELS[key[0]], key[0] in USES_ACCELERATION,
+                                       f"run_block_law{key[0]}", width=key[1])
+        return _BLOCKS[key]
+
+
+def _same_scenario(lo, hi, exc_params, input_index, states):
+    """Whether rows ``lo:hi`` of a block are copies of one scenario (a padded block)."""
+    e, s = exc_params[lo:hi], states[lo:hi]
+    return bool((e == e[0]).all() and (input_index[lo:hi] == input_index[lo]).all()
+                and (s == s[0]).all())
+
+
+def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_params,
+               input_index, inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled, states,
+               hist_every, hist, out, n_threads):
+    """Run every block of a batch; block ``b`` covers scenario rows ``b·LANES`` to
+    ``(b+1)·LANES`` and is run by ``kernel_of(law_ids[b], width)``.
+
+    A block whose lanes are all one scenario (one case, padded) runs one lane and copies
+    it: a lone scenario costs one lane, not ``LANES``. ``n_threads`` threads take the
+    blocks one at a time, in order (blocks of every law are spread over the threads).
+    """
+    n_blocks = law_ids.shape[0]
+    if law_params.shape[1] > PARAM_CAPACITY:
+        from ..errors import ParameterError
+
+        raise ParameterError(f"a law may have at most {PARAM_CAPACITY - 2} parameters")
+    dt = float(dt)
+    k_offset, n_steps, k0, ctrl_steps = int(k_offset), int(n_steps), int(k0), int(ctrl_steps)
+    sampled, hist_every = bool(sampled), int(hist_every)
+    plan = []
+    for b in range(n_blocks):
+        lo = b * LANES
+        width = 1 if _same_scenario(lo, lo + LANES, exc_params, input_index, states) else LANES
+        plan.append((b, lo, width, kernel_of(law_ids[b], width)))
+
+    def one(task):
+        b, lo, width, kernel = task
+        hi = lo + width
+        mp = model_params[b]
+        kernel(law_params[b], mp[0], mp[1], mp[2], mp[3], exc_kind[b], exc_params[lo:hi],
+               inputs, input_index[lo:hi], dt, k_offset, n_steps, k0, ctrl_steps, sampled,
+               states[lo:hi], hist_every, hist[lo:hi], out[lo:hi], width)
+        if width < LANES:  # copy the lone scenario to the block's padding lanes
+            end = lo + LANES
+            out[hi:end] = out[lo]
+            states[hi:end] = states[lo]
+            hist[hi:end] = hist[lo]
+
+    n_threads = max(1, min(int(n_threads), n_blocks))
+    if n_threads == 1 or numba.config.DISABLE_JIT:
+        for task in plan:
+            one(task)
+        return 0
+    tasks = iter(plan)
+    lock = threading.Lock()
+    errors = []
+
+    def worker():
+        while not errors:
+            with lock:
+                task = next(tasks, None)
+            if task is None:
+                return
+            try:
+                one(task)
+            except BaseException as exc:  # pragma: no cover - kernels do not raise
+                errors.append(exc)
+
+    threads = [threading.Thread(target=worker, daemon=True) for _ in range(n_threads - 1)]
+    for th in threads:
+        th.start()
+    worker()
+    for th in threads:
+        th.join()
+    if errors:  # pragma: no cover
+        raise errors[0]
+    return 0
+
+
+def run_batch(law_ids, law_params, model_params, exc_kind, exc_params, input_index, inputs,
+              dt, k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist, out,
+              n_par):
+    """Run every block of the batch with the built-in laws' kernels on
+    ``numba.get_num_threads()`` threads (at most ``n_par``)."""
+    n_threads = min(numba.get_num_threads(), max(1, int(n_par)))
+    return run_blocks(block_kernel, law_ids, law_params, model_params, exc_kind, exc_params,
+                      input_index, inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled,
+                      states, hist_every, hist, out, n_threads)
 
 
 def build_user_batch_kernel(user_kernel):
-    """The batch kernel specialised for a user law (same source, the law swapped in).
+    """The batch kernel specialised for a user law (same source, the law swapped in;
+    compiled in-process, not cached).
 
-    The user's coefficient is clipped to ``[p[0], p[1]] = [cmin, cmax]`` (NaN → cmin).
+    The user's coefficient is clipped to ``[p[0], p[1]] = [cmin, cmax]`` (NaN → cmin). A
+    user law may read the acceleration, so the end-of-step value is never reused.
     """
-    disabled = numba.config.DISABLE_JIT
-
-    def user_evaluate(law_id, z, d, vr, v_body, a_body, p, c, n):
+    def user_law(d, vr, v_body, a_body, p):
         # clip written out: calling the cached `clip` from this dynamic function would
         # store a cache entry that later processes cannot load
-        for i in range(n):
-            x = user_kernel(z[d + i], z[vr + i], z[v_body + i], z[a_body + i], p)
-            x = x if x > p[0] else p[0]
-            z[c + i] = x if x < p[1] else p[1]
+        x = user_kernel(d, vr, v_body, a_body, p)
+        x = x if x > p[0] else p[0]
+        return x if x < p[1] else p[1]
 
-    if disabled:
-        block = _rebind(run_block, evaluate_lanes=user_evaluate, USES_ACCELERATION=(-1,))
-        return _rebind(run_batch, run_block=block, prange=range)
-    evaluate = numba.njit(nogil=True)(user_evaluate)
-    # a user law may read the acceleration: never reuse the end-of-step value
-    block = numba.njit(nogil=True, error_model="numpy")(
-        _rebind(run_block, evaluate_lanes=evaluate, USES_ACCELERATION=(-1,)))
-    return numba.njit(parallel=True, nogil=True, error_model="numpy")(
-        _rebind(run_batch, run_block=block))
+    if not numba.config.DISABLE_JIT:
+        user_law = numba.njit(nogil=True, forceinline=True)(user_law)
+    blocks = {}
+
+    def kernel_of(_law_id, width):
+        if width not in blocks:
+            blocks[width] = _specialise(user_law, True, "run_block_user", width=width,
+                                        user=True, cache=False)
+        return blocks[width]
+
+    def run_user_batch(law_ids, law_params, model_params, exc_kind, exc_params, input_index,
+                       inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled, states,
+                       hist_every, hist, out, n_par):
+        n_threads = min(numba.get_num_threads(), max(1, int(n_par)))
+        return run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind,
+                          exc_params, input_index, inputs, dt, k_offset, n_steps, k0,
+                          ctrl_steps, sampled, states, hist_every, hist, out, n_threads)
+
+    return run_user_batch
