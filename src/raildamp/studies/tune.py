@@ -442,6 +442,14 @@ def _record(evaluation, generation, x, params, value, diverged, space) -> dict:
             "x": np.asarray(x, dtype=float).copy(), "values": space.flat(params)}
 
 
+def _remove_stale_temporaries(out_dir: Path) -> None:
+    """Delete the temporary files a killed run left mid-write (``.<output>.<random>.tmp``,
+    see ``raildamp._io``); the outputs themselves are always whole."""
+    for name in (CHECKPOINT_NAME, "history.csv", "summary.json", "best.toml", "convergence.png"):
+        for stale in out_dir.glob(f".{name}.*.tmp"):
+            stale.unlink(missing_ok=True)
+
+
 def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = False,
              progress: Callable[[int, int, float], None] | None = None,
              plot: bool = True) -> TuneResult:
@@ -477,6 +485,7 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
     config.check_step_size()
     state = None if restart else _load_checkpoint(out_dir, config)
     resumed = state is not None
+    _remove_stale_temporaries(out_dir)
     space, objective, sim = config.space, config.objective, config.simulation
 
     def evaluate(param_sets):
