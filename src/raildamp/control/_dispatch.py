@@ -10,9 +10,9 @@ from .displacement_velocity import dv_damping
 from .groundhook import groundhook_damping
 from .hybrid_sh_gh import sh_gh_damping
 from .mixed_sh_add import sh_add_damping
-from .mixed_sh_dv import sh_dv_damping
+from .mixed_sh_dv import sh_dv_damping, sh_dv_parts, sh_dv_select
 from .new_displacement_velocity import new_dv_damping
-from .new_mixed_sh_dv import new_sh_dv_damping
+from .new_mixed_sh_dv import new_sh_dv_damping, new_sh_dv_parts, new_sh_dv_select
 from .new_skyhook import new_skyhook_damping
 from .passive import passive_damping
 from .skyhook import skyhook_damping
@@ -24,6 +24,12 @@ LAW_KERNELS = (passive_damping, skyhook_damping, dv_damping, sh_dv_damping,
 
 #: Law ids whose coefficient depends on the carbody acceleration (the mixed laws, ADD).
 USES_ACCELERATION = (3, 6, 9, 10)
+
+#: Selector laws as ``(parts, select)``: ``parts(d, vr, v_body, p)`` gives the two
+#: coefficients, ``select(v_body, a_body, p)`` is True for the first. The law equals
+#: ``parts[0] if select else parts[1]``; the engine evaluates the parts once per state and
+#: selects with the acceleration held before and after the step.
+SPLIT_LAWS = {3: (sh_dv_parts, sh_dv_select), 6: (new_sh_dv_parts, new_sh_dv_select)}
 
 
 @jit

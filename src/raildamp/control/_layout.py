@@ -49,10 +49,9 @@ def ratio_or_cmin(numerator, vr, on, cmin, cmax):
 
 
 @jit(forceinline=True)
-def _above(speed, threshold, gain_above, gain):
-    """``gain_above`` if ``speed > threshold`` else ``gain`` (operands loaded first: a load
-    under a branch would keep the engine's lane loop from vectorising)."""
-    return gain_above if speed > threshold else gain
+def _pick(flag, a, b):
+    """``a if flag else b`` on values already loaded (a select, not a branch)."""
+    return a if flag else b
 
 
 @jit(forceinline=True)
@@ -60,19 +59,33 @@ def region_gain(speed, p, gains_index, thresholds_index):
     """Gain of the velocity region holding ``speed`` (borders belong to the lower region).
 
     Regions: ``speed ≤ T1 → g1``, ``T1 < speed ≤ T2 → g2``, …, ``speed > T_{n−1} → g_n``.
-    Unused threshold slots are packed as +inf, so the fixed chain of selects below (one
-    per threshold slot, written out so that the engine's lane loop stays a flat,
-    vectorisable body) never leaves the last used region.
+    Unused threshold slots are packed as +inf (and their gains repeat the last one), so
+    the region is ``g[i]`` with ``i`` the number of thresholds below ``speed``. The
+    thresholds increase (``ParameterSet`` checks it), so the 7 comparisons (independent
+    of each other) pick ``g[i]`` through a 3-level tree of selects: a short dependency
+    chain, and all on values loaded first (a load under a branch would stop the engine's
+    lane loop from vectorising). A NaN speed gives ``g[0]``.
     """
-    g = p[gains_index]
-    g = _above(speed, p[thresholds_index], p[gains_index + 1], g)
-    g = _above(speed, p[thresholds_index + 1], p[gains_index + 2], g)
-    g = _above(speed, p[thresholds_index + 2], p[gains_index + 3], g)
-    g = _above(speed, p[thresholds_index + 3], p[gains_index + 4], g)
-    g = _above(speed, p[thresholds_index + 4], p[gains_index + 5], g)
-    g = _above(speed, p[thresholds_index + 5], p[gains_index + 6], g)
-    g = _above(speed, p[thresholds_index + 6], p[gains_index + 7], g)
-    return g
+    return scaled_region_gain(speed, p, gains_index, thresholds_index, 1.0)
+
+
+@jit(forceinline=True)
+def scaled_region_gain(speed, p, gains_index, thresholds_index, scale):
+    """``region_gain(...)·scale``, picked among the products ``g[i]·scale`` (the same
+    values; in the engine the products do not depend on the scenario, so they are
+    computed once per block and the multiplication leaves the dependency chain)."""
+    m0 = speed > p[thresholds_index]
+    m1 = speed > p[thresholds_index + 1]
+    m2 = speed > p[thresholds_index + 2]
+    m3 = speed > p[thresholds_index + 3]
+    m4 = speed > p[thresholds_index + 4]
+    m5 = speed > p[thresholds_index + 5]
+    m6 = speed > p[thresholds_index + 6]
+    g_hi = _pick(m5, _pick(m6, p[gains_index + 7] * scale, p[gains_index + 6] * scale),
+                 _pick(m4, p[gains_index + 5] * scale, p[gains_index + 4] * scale))
+    g_lo = _pick(m1, _pick(m2, p[gains_index + 3] * scale, p[gains_index + 2] * scale),
+                 _pick(m0, p[gains_index + 1] * scale, p[gains_index] * scale))
+    return _pick(m3, g_hi, g_lo)
 
 
 assert MAX_REGIONS == 8, "region_gain is written out for 8 regions"

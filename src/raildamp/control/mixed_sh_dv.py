@@ -3,8 +3,22 @@
 from .._jit import jit
 from ._layout import P_CMAX, P_CMIN, P_CSKY, P_KS, P_OMEGA_SEL, ratio_or_cmin
 from .base import ControlLaw, register
-from .displacement_velocity import dv_terms
-from .skyhook import skyhook_terms
+from .displacement_velocity import dv_damping, dv_terms
+from .skyhook import skyhook_damping, skyhook_terms
+
+
+@jit(forceinline=True)
+def sh_dv_select(v_body, a_body, p):
+    """Where the selector of Eq. 6 picks SH: ``FS = ÿ1² − ωc²·ẏ1² < 0``."""
+    w = p[P_OMEGA_SEL]
+    return a_body * a_body - w * w * v_body * v_body < 0.0
+
+
+@jit(forceinline=True)
+def sh_dv_parts(d, vr, v_body, p):
+    """``(SH, DV)``: the two coefficients the selector chooses between at a state (they do
+    not depend on ÿ1; the engine evaluates them once per state and selects twice)."""
+    return skyhook_damping(d, vr, v_body, 0.0, p), dv_damping(d, vr, v_body, 0.0, p)
 
 
 @jit(forceinline=True)
@@ -23,8 +37,7 @@ def sh_dv_damping(d, vr, v_body, a_body, p):
     ----------
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 6.
     """
-    w = p[P_OMEGA_SEL]
-    sh = a_body * a_body - w * w * v_body * v_body < 0.0
+    sh = sh_dv_select(v_body, a_body, p)
     # pick the component's numerator and condition, then divide once (the same value as
     # evaluating SH and DV and picking one of them)
     num_sh, on_sh = skyhook_terms(p[P_CSKY], vr, v_body)

@@ -1,7 +1,7 @@
 """New displacement–velocity control with velocity-region coefficients (paper Eq. 9–10)."""
 
 from .._jit import jit
-from ._layout import P_BETA, P_CMAX, P_CMIN, P_KS, P_L, region_gain
+from ._layout import P_BETA, P_CMAX, P_CMIN, P_KS, P_L, scaled_region_gain
 from .base import ControlLaw, register
 from .displacement_velocity import dv_gain
 
@@ -21,8 +21,8 @@ def new_dv_damping(d, vr, v_body, a_body, p):
     ----------
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 9–10 and Fig. 5.
     """
-    beta = region_gain(abs(v_body), p, P_BETA, P_L)
-    return dv_gain(beta * p[P_KS], d, vr, p[P_CMIN], p[P_CMAX])
+    stiffness = scaled_region_gain(abs(v_body), p, P_BETA, P_L, p[P_KS])  # β·ks
+    return dv_gain(stiffness, d, vr, p[P_CMIN], p[P_CMAX])
 
 
 LAW = register(ControlLaw(

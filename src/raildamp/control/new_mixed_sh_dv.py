@@ -2,10 +2,27 @@
 
 from .._jit import jit
 from ._layout import (P_ALPHA, P_BETA, P_CMAX, P_CMIN, P_CSKY, P_KS, P_L, P_OMEGA_SEL, P_T,
-                      ratio_or_cmin, region_gain)
+                      ratio_or_cmin, scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_terms
+from .new_displacement_velocity import new_dv_damping
+from .new_skyhook import new_skyhook_damping
 from .skyhook import skyhook_terms
+
+
+@jit(forceinline=True)
+def new_sh_dv_select(v_body, a_body, p):
+    """Where the selector of Eq. 11 picks new SH: ``FSn = ÿ1² − ωcn²·ẏ1² < 0``."""
+    w = p[P_OMEGA_SEL]
+    return a_body * a_body - w * w * v_body * v_body < 0.0
+
+
+@jit(forceinline=True)
+def new_sh_dv_parts(d, vr, v_body, p):
+    """``(new SH, new DV)``: the two coefficients the selector chooses between at a state
+    (they do not depend on ÿ1; the engine evaluates them once per state, selects twice)."""
+    return (new_skyhook_damping(d, vr, v_body, 0.0, p),
+            new_dv_damping(d, vr, v_body, 0.0, p))
 
 
 @jit(forceinline=True)
@@ -22,15 +39,13 @@ def new_sh_dv_damping(d, vr, v_body, a_body, p):
     ----------
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 11.
     """
-    w = p[P_OMEGA_SEL]
-    sh = a_body * a_body - w * w * v_body * v_body < 0.0
+    sh = new_sh_dv_select(v_body, a_body, p)
     # pick the component's numerator and condition, then divide once (the same value as
     # evaluating new SH and new DV and picking one of them)
     speed = abs(v_body)
-    alpha = region_gain(speed, p, P_ALPHA, P_T)
-    beta = region_gain(speed, p, P_BETA, P_L)
-    num_sh, on_sh = skyhook_terms(alpha * p[P_CSKY], vr, v_body)
-    num_dv, on_dv = dv_terms(beta * p[P_KS], d, vr)
+    num_sh, on_sh = skyhook_terms(scaled_region_gain(speed, p, P_ALPHA, P_T, p[P_CSKY]), vr,
+                                  v_body)  # α·csky
+    num_dv, on_dv = dv_terms(scaled_region_gain(speed, p, P_BETA, P_L, p[P_KS]), d, vr)  # β·ks
     numerator = num_sh if sh else num_dv
     on = on_sh if sh else on_dv
     return ratio_or_cmin(numerator, vr, on, p[P_CMIN], p[P_CMAX])

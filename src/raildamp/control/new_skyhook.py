@@ -1,7 +1,7 @@
 """New skyhook control with velocity-region contribution coefficients (paper Eq. 7–8)."""
 
 from .._jit import jit
-from ._layout import P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, region_gain
+from ._layout import P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, scaled_region_gain
 from .base import ControlLaw, register
 from .skyhook import skyhook_gain
 
@@ -23,8 +23,8 @@ def new_skyhook_damping(d, vr, v_body, a_body, p):
     ----------
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 7–8 and Fig. 2.
     """
-    alpha = region_gain(abs(v_body), p, P_ALPHA, P_T)
-    return skyhook_gain(alpha * p[P_CSKY], vr, v_body, p[P_CMIN], p[P_CMAX])
+    gain = scaled_region_gain(abs(v_body), p, P_ALPHA, P_T, p[P_CSKY])  # α·csky
+    return skyhook_gain(gain, vr, v_body, p[P_CMIN], p[P_CMAX])
 
 
 LAW = register(ControlLaw(

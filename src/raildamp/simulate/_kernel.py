@@ -43,7 +43,7 @@ from numba import types as nbtypes
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from ..control._dispatch import LAW_KERNELS, USES_ACCELERATION
+from ..control._dispatch import LAW_KERNELS, SPLIT_LAWS, USES_ACCELERATION
 from ..control._layout import N_PACKED
 from .._jit import jit
 
@@ -107,7 +107,8 @@ R_ROT_C, R_ROT_S = 17, 18  # cos, sin of ω·dt/2
 R_AMP, R_NEG_AW2 = 19, 20  # A and −A·ω²
 R_FAIL = 21  # step (1-based, global) at which a lane diverged, 0 if it did not
 R_ENERGY_K0 = 22  # energy at the start of the metric window
-R_ACC = 23  # N_ACC rows of accumulated metrics (OUT_ columns 0..13)
+R_C_LO, R_C_HI = 23, 24  # a selector law's two coefficients at the current state
+R_ACC = 25  # N_ACC rows of accumulated metrics (OUT_ columns 0..13)
 N_ROWS = R_ACC + N_ACC
 
 
@@ -302,40 +303,49 @@ def _pick(flag, a, b):
 
 
 @jit(forceinline=True)
-def _rhs(ks, kp, inv_mc, inv_mb, d, vr, y2, yw, c):
-    """Right-hand side at a stage: ``(v̇1, v̇2, Ė)`` = ``(−F/mc, (F − kp(y2 − yw))/mb,
-    c·vr²)`` with ``F = ks·d + c·vr``."""
-    f = ks * d + c * vr
-    return -f * inv_mc, (f - kp * (y2 - yw)) * inv_mb, c * vr * vr
+def _rhs(ks, kp, d, vr, y2, yw, c):
+    """Forces at a stage: ``F = ks·d + c·vr`` (carbody: ``v̇1 = −F/mc``),
+    ``G = F − kp·(y2 − yw)`` (bogie: ``v̇2 = G/mb``, the damper term added last, off the
+    dependency chain) and the damper power ``c·vr²``."""
+    damper = c * vr
+    return ks * d + damper, damper + (ks * d - kp * (y2 - yw)), damper * vr
 
 
 @jit(forceinline=True)
-def _first(h, y1, v1, y2, v2, dv1, dv2, de):
-    """After stage 1: the RK4 sums ``b = k1`` and the stage-2 state ``x + h·k1``."""
-    return (v1, dv1, v2, dv2, de,
-            y1 + h * v1, v1 + h * dv1, y2 + h * v2, v2 + h * dv2)
+def _advance(h, h1, h2, y1, v1, y2, v2, ky1, ky2, f, g):
+    """The next stage's state ``x + h·k``: ``y + h·ẏ`` and the velocities as
+    ``v1 + F·(−h/mc)``, ``v2 + G·(h/mb)`` (``h1``, ``h2``)."""
+    return y1 + h * ky1, v1 + f * h1, y2 + h * ky2, v2 + g * h2
 
 
 @jit(forceinline=True)
-def _middle(h, y1, v1, y2, v2, by1, bv1, by2, bv2, be, ky1, ky2, dv1, dv2, de):
-    """After stage 2 or 3: ``b += 2·k`` and the next stage's state ``x + h·k``."""
-    return (by1 + 2.0 * ky1, bv1 + 2.0 * dv1, by2 + 2.0 * ky2, bv2 + 2.0 * dv2,
-            be + 2.0 * de, y1 + h * ky1, v1 + h * dv1, y2 + h * ky2, v2 + h * dv2)
+def _sums(ky1_1, f_1, ky2_1, g_1, e_1, ky1_2, f_2, ky2_2, g_2, e_2, ky1_3, f_3, ky2_3, g_3,
+          e_3):
+    """``k1 + 2·(k2 + k3)`` of each RK4 component (positions, forces, power)."""
+    a = ky1_2 + ky1_3
+    b = f_2 + f_3
+    c = ky2_2 + ky2_3
+    d = g_2 + g_3
+    e = e_2 + e_3
+    return ky1_1 + (a + a), f_1 + (b + b), ky2_1 + (c + c), g_1 + (d + d), e_1 + (e + e)
 
 
 @jit(forceinline=True)
-def _last(sixth, y1, v1, y2, v2, en, by1, bv1, by2, bv2, be, ky1, ky2, dv1, dv2, de):
-    """After stage 4: ``x + dt/6·(k1 + 2k2 + 2k3 + k4)``."""
-    return (y1 + sixth * (by1 + ky1), v1 + sixth * (bv1 + dv1), y2 + sixth * (by2 + ky2),
-            v2 + sixth * (bv2 + dv2), en + sixth * (be + de))
+def _last(sixth, c1, c2, y1, v1, y2, v2, en, sy1, sf, sy2, sg, se, ky1, ky2, f, g, e):
+    """After stage 4, ``x + dt/6·(k1 + 2k2 + 2k3 + k4)`` with the sums ``s = k1 + 2k2 +
+    2k3``; the velocities as ``(v1 + c1·sF) + F4·c1`` with ``c1 = −dt/(6 mc)`` (and
+    ``c2 = dt/(6 mb)``), so that two operations follow the last force."""
+    return (y1 + sixth * (sy1 + ky1), (v1 + c1 * sf) + f * c1, y2 + sixth * (sy2 + ky2),
+            (v2 + c2 * sg) + g * c2, en + sixth * (se + e))
 
 
 @jit(forceinline=True)
-def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, inv_mc, aw, ywe, cmin, cmax):
+def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, neg_inv_mc, aw, ywe, cmin,
+            cmax):
     """End of a step of lane ``i``: the held acceleration, the state and the metric sums
     into the scratch rows; 1 if the lane diverged. The sums run from the first step; the
     block clears them at the end of the settling time (:func:`_clear_sums`)."""
-    a1h = -(ks * d + c_end * vr) * inv_mc
+    a1h = (ks * d + c_end * vr) * neg_inv_mc
     z[R_Y1 * w + i] = y1
     z[R_V1 * w + i] = v1
     z[R_Y2 * w + i] = y2
@@ -415,16 +425,23 @@ def _law_placeholder(d, vr, v_body, a_body, p):  # pragma: no cover - rebound pe
 #: Globals of the templates below that :func:`_specialise` rebinds.
 LAW = _law_placeholder  #: the law kernel, ``c = LAW(d, vr, v_body, a_body, p)``
 USES_ACCEL = True  #: whether LAW reads ``a_body`` (else the end-of-step value is reused)
+SPLIT = False  #: LAW is ``PARTS`` selected by ``SELECT`` (``_dispatch.SPLIT_LAWS``)
+PARTS = _law_placeholder
+SELECT = _law_placeholder
 W = LANES  #: block width (lanes), fixes the scratch layout
 LANE_STEP = None  #: the law's :func:`_lane_step_template`
 PARAMS = _packed_tuple  #: how the law receives ``p``: :func:`_packed_tuple` or :func:`_stack_copy`
 
 
-def _lane_step_template(z, i, p, ks, kp, inv_mc, inv_mb, half, dt, sixth, is_sine, sampled,
+def _lane_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is_sine, sampled,
                         update_hold, cmin, cmax):
     """One RK4 step of lane ``i``: the law at every stage (the law's value at the end of a
     step is reused at the next step's start when it cannot depend on the held
     acceleration); ``sampled`` evaluation holds ``c_hold`` instead. 1 if it diverged."""
+    h1 = half * neg_inv_mc
+    h2 = half * inv_mb
+    d1 = dt * neg_inv_mc
+    d2 = dt * inv_mb
     y1 = z[R_Y1 * W + i]
     v1 = z[R_V1 * W + i]
     y2 = z[R_Y2 * W + i]
@@ -434,41 +451,48 @@ def _lane_step_template(z, i, p, ks, kp, inv_mc, inv_mb, half, dt, sixth, is_sin
     # stage 1, at the step's start
     d = y1 - y2
     vr = v1 - v2
-    if USES_ACCEL:
+    if SPLIT:  # the parts at this state are from the last step; select with the new ÿ1
+        c_state = _pick(SELECT(v1, a1h, p), z[R_C_LO * W + i], z[R_C_HI * W + i])
+    elif USES_ACCEL:
         c_state = LAW(d, vr, v1, a1h, p)
     else:
         c_state = z[R_C_LAW * W + i]  # the law at this state, from the last step
     c_hold = _pick(update_hold, c_state, z[R_C_HOLD * W + i])
     z[R_C_HOLD * W + i] = c_hold
-    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, y2, yw0, _pick(sampled, c_hold, c_state))
-    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _first(half, y1, v1, y2, v2, dv1, dv2, de)
+    f1, g1, e1 = _rhs(ks, kp, d, vr, y2, yw0, _pick(sampled, c_hold, c_state))
+    sy1, sv1, sy2, sv2 = _advance(half, h1, h2, y1, v1, y2, v2, v1, v2, f1, g1)
     # stage 2
     d = sy1 - sy2
     vr = sv1 - sv2
-    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywm,
-                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
-    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _middle(
-        half, y1, v1, y2, v2, by1, bv1, by2, bv2, be, sv1, sv2, dv1, dv2, de)
+    f2, g2, e2 = _rhs(ks, kp, d, vr, sy2, ywm, _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    k2y1 = sv1
+    k2y2 = sv2
+    sy1, sv1, sy2, sv2 = _advance(half, h1, h2, y1, v1, y2, v2, sv1, sv2, f2, g2)
     # stage 3
     d = sy1 - sy2
     vr = sv1 - sv2
-    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywm,
-                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
-    by1, bv1, by2, bv2, be, sy1, sv1, sy2, sv2 = _middle(
-        dt, y1, v1, y2, v2, by1, bv1, by2, bv2, be, sv1, sv2, dv1, dv2, de)
+    f3, g3, e3 = _rhs(ks, kp, d, vr, sy2, ywm, _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    s_y1, s_f, s_y2, s_g, s_e = _sums(v1, f1, v2, g1, e1, k2y1, f2, k2y2, g2, e2, sv1, f3,
+                                      sv2, g3, e3)
+    sy1, sv1, sy2, sv2 = _advance(dt, d1, d2, y1, v1, y2, v2, sv1, sv2, f3, g3)
     # stage 4
     d = sy1 - sy2
     vr = sv1 - sv2
-    dv1, dv2, de = _rhs(ks, kp, inv_mc, inv_mb, d, vr, sy2, ywe,
-                        _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
-    y1, v1, y2, v2, en = _last(sixth, y1, v1, y2, v2, z[R_EN * W + i], by1, bv1, by2, bv2, be,
-                               sv1, sv2, dv1, dv2, de)
+    f4, g4, e4 = _rhs(ks, kp, d, vr, sy2, ywe, _pick(sampled, c_hold, LAW(d, vr, sv1, a1h, p)))
+    y1, v1, y2, v2, en = _last(sixth, sixth * neg_inv_mc, sixth * inv_mb, y1, v1, y2, v2,
+                               z[R_EN * W + i], s_y1, s_f, s_y2, s_g, s_e, sv1, sv2, f4, g4, e4)
     # end of step: the law at the new state, the held acceleration, the sums
     d = y1 - y2
     vr = v1 - v2
-    c_law = LAW(d, vr, v1, a1h, p)
+    if SPLIT:
+        c_lo, c_hi = PARTS(d, vr, v1, p)
+        z[R_C_LO * W + i] = c_lo
+        z[R_C_HI * W + i] = c_hi
+        c_law = _pick(SELECT(v1, a1h, p), c_lo, c_hi)
+    else:
+        c_law = LAW(d, vr, v1, a1h, p)
     return _finish(z, i, W, y1, v1, y2, v2, en, d, vr, c_law,
-                   _pick(sampled, c_hold, c_law), ks, inv_mc, aw, ywe, cmin, cmax)
+                   _pick(sampled, c_hold, c_law), ks, neg_inv_mc, aw, ywe, cmin, cmax)
 
 
 def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_steps, k0,
@@ -487,7 +511,7 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
     q = PARAMS(p)  # what the law reads: a tuple (built-in laws) or a stack copy (user)
     half = 0.5 * dt
     sixth = dt / 6.0
-    inv_mc = 1.0 / mc
+    neg_inv_mc = -(1.0 / mc)
     inv_mb = 1.0 / mb
     inv_half_sq = 1.0 / (half * half)
     cmin = q[0]
@@ -498,8 +522,13 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
     for l in range(W):
         y1 = z[R_Y1 * W + l]
         v1 = z[R_V1 * W + l]
-        z[R_C_LAW * W + l] = LAW(y1 - z[R_Y2 * W + l], v1 - z[R_V2 * W + l], v1,
-                                 z[R_A1H * W + l], q)
+        d = y1 - z[R_Y2 * W + l]
+        vr = v1 - z[R_V2 * W + l]
+        z[R_C_LAW * W + l] = LAW(d, vr, v1, z[R_A1H * W + l], q)
+        if SPLIT:
+            c_lo, c_hi = PARTS(d, vr, v1, q)
+            z[R_C_LO * W + l] = c_lo
+            z[R_C_HI * W + l] = c_hi
     k_done = 0
     for k in range(n_steps):
         kg = k_offset + k
@@ -515,7 +544,7 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
 
         bad = 0
         for l in range(W):
-            bad += LANE_STEP(z, l, q, ks, kp, inv_mc, inv_mb, half, dt, sixth, is_sine,
+            bad += LANE_STEP(z, l, q, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is_sine,
                              sampled, update_hold, cmin, cmax)
 
         if bad and _mark_failures(z, n, W, kg) == 0:
@@ -547,7 +576,7 @@ def _rebind(func, name=None, **replacements):
     return new
 
 
-def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True):
+def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, split=None):
     """The block kernel of ``width`` lanes with ``law`` (a ``forceinline`` kernel) in it."""
     jitted = not numba.config.DISABLE_JIT
     if user:
@@ -555,6 +584,8 @@ def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True):
     else:
         params = _packed_tuple if jitted else _packed_tuple_py
     fixed = dict(LAW=law, USES_ACCEL=bool(uses_accel), W=int(width))
+    if split is not None:
+        fixed.update(SPLIT=True, PARTS=split[0], SELECT=split[1])
     step = _rebind(_lane_step_template, f"{name}_w{width}_lane", **fixed)
     if jitted:
         step = jit(step, cache=cache, forceinline=True)
@@ -575,8 +606,14 @@ def block_kernel(law_id: int, width: int = LANES):
     with _BLOCKS_LOCK:
         if key not in _BLOCKS:
             _BLOCKS[key] = _specialise(LAW_KERNELS[key[0]], key[0] in USES_ACCELERATION,
-                                       f"run_block_law{key[0]}", width=key[1])
+                                       f"run_block_law{key[0]}", width=key[1],
+                                       split=SPLIT_LAWS.get(key[0]))
         return _BLOCKS[key]
+
+
+#: Rough cost of a block-step by law id (ns per scenario-step measured on one core), to
+#: hand out the expensive blocks first: the last blocks to finish are then short ones.
+_COST = (4.0, 6.5, 6.5, 9.0, 10.0, 10.0, 12.0, 6.5, 7.0, 5.0, 6.0)
 
 
 def _same_scenario(lo, hi, exc_params, input_index, states):
@@ -594,7 +631,7 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
 
     A block whose lanes are all one scenario (one case, padded) runs one lane and copies
     it: a lone scenario costs one lane, not ``LANES``. ``n_threads`` threads take the
-    blocks one at a time, in order (blocks of every law are spread over the threads).
+    blocks one at a time, the most expensive first (so that the last to finish are short).
     """
     n_blocks = law_ids.shape[0]
     if law_params.shape[1] > PARAM_CAPACITY:
@@ -609,6 +646,9 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
         lo = b * LANES
         width = 1 if _same_scenario(lo, lo + LANES, exc_params, input_index, states) else LANES
         plan.append((b, lo, width, kernel_of(law_ids[b], width)))
+    cost = [(_COST[i] if 0 <= i < len(_COST) else 10.0) * w
+            for i, w in zip(law_ids.tolist(), (task[2] for task in plan))]
+    plan = [plan[b] for b in sorted(range(n_blocks), key=lambda b: -cost[b])]
 
     def one(task):
         b, lo, width, kernel = task
@@ -624,7 +664,12 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
             hist[hi:end] = hist[lo]
 
     n_threads = max(1, min(int(n_threads), n_blocks))
-    if n_threads == 1 or numba.config.DISABLE_JIT:
+    if numba.config.DISABLE_JIT:  # plain Python: IEEE division as in compiled code
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            for task in plan:
+                one(task)
+        return 0
+    if n_threads == 1:
         for task in plan:
             one(task)
         return 0
@@ -698,3 +743,15 @@ def build_user_batch_kernel(user_kernel):
                           ctrl_steps, sampled, states, hist_every, hist, out, n_threads)
 
     return run_user_batch
+
+
+def lane_step(law_id: int):
+    """One lane's RK4 step of built-in law ``law_id`` as a function of its own (one lane,
+    not cached, not force-inlined), to inspect what the engine computes per
+    scenario-step (``raildamp.studies.bench.count_operations``)."""
+    law_id = int(law_id)
+    split = SPLIT_LAWS.get(law_id)
+    extra = {} if split is None else dict(SPLIT=True, PARTS=split[0], SELECT=split[1])
+    py = _rebind(_lane_step_template, f"lane_step_law{law_id}", LAW=LAW_KERNELS[law_id],
+                 USES_ACCEL=law_id in USES_ACCELERATION, W=1, **extra)
+    return py if numba.config.DISABLE_JIT else jit(py, cache=False)
