@@ -1,0 +1,328 @@
+"""Run the benchmark suite: the engine and both baselines timed in the same run.
+
+Per workload (``workloads.py``): the warm wall time of the engine (median of repeats, all
+threads), ns per scenario-step, the ratio to each baseline, the parallel efficiency (one
+thread against all, same run) and a roofline line: the floating-point work per
+scenario-step, counted in the compiled lane step, against the machine's peak. Then the
+start-up costs: ``import raildamp`` and a first run with an empty compile cache.
+
+``python benchmarks/runner.py [--quick]`` or ``raildamp bench [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+
+import workloads as W  # noqa: E402
+
+#: Double-precision flops per cycle and core assumed for the peak: two 256-bit FMA pipes
+#: (Zen 4 runs a 512-bit instruction in two halves), 2 × 4 lanes × 2 (multiply and add).
+FLOPS_PER_CYCLE = 16
+
+TARGETS = {
+    "W1 warm wall time [s]": ("<=", 1.0),
+    "W1 speed-up over numpy": (">=", 100.0),
+    "W1 speed-up over solve_ivp": (">=", 10_000.0),
+    "W1 parallel efficiency": (">=", 0.85),
+    "W3 steps/s on one core": (">=", 20e6),
+    "import raildamp [s]": ("<=", 0.5),
+    "first run, empty cache [s]": ("<=", 20.0),
+}
+
+
+# -- the machine ------------------------------------------------------------------------------
+
+def _cpuinfo() -> dict:
+    info = {"model": platform.processor() or platform.machine(), "mhz": None, "flags": ""}
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return info
+    for line in text.splitlines():
+        key, _, value = line.partition(":")
+        key = key.strip()
+        if key == "model name" and info["model"] in ("", platform.machine(), platform.processor()):
+            info["model"] = value.strip()
+        elif key == "cpu MHz" and info["mhz"] is None:
+            info["mhz"] = float(value)
+        elif key == "flags" and not info["flags"]:
+            info["flags"] = value
+    return info
+
+
+def measured_clock_ghz() -> float:
+    """Clock estimated from a chain of dependent double additions (3 cycles each on Zen 4
+    and recent Intel cores): what the core runs at, boost included."""
+    import numba
+
+    @numba.njit(cache=False)
+    def chain(n, y):
+        x = 0.0
+        for _ in range(n):
+            x = x + y
+        return x
+
+    chain(10, 1.0)
+    n = 50_000_000
+    best = min(_timed(lambda: chain(n, 1e-9)) for _ in range(3))
+    return 3.0 * n / best / 1e9
+
+
+def machine() -> dict:
+    import llvmlite
+    import numba
+    import numpy
+    import scipy
+
+    cpu = _cpuinfo()
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    flags = cpu["flags"].split()
+    isa = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "SSE"
+    import llvmlite.binding as ll
+
+    return {
+        "cpu": cpu["model"], "cores": cores, "threads": numba.get_num_threads(),
+        "clock_ghz_cpuinfo": (cpu["mhz"] or 0.0) / 1e3, "isa": isa,
+        "llvm_cpu": ll.get_host_cpu_name(), "python": platform.python_version(),
+        "numpy": numpy.__version__, "scipy": scipy.__version__, "numba": numba.__version__,
+        "llvmlite": llvmlite.__version__, "os": platform.platform(),
+        "load_average": [round(x, 2) for x in os.getloadavg()],
+    }
+
+
+# -- measurements ---------------------------------------------------------------------------
+
+def _timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def _median(fn, repeats: int) -> tuple[float, list[float]]:
+    times = [_timed(fn) for _ in range(repeats)]
+    return statistics.median(times), times
+
+
+@dataclass
+class Row:
+    """Results of one workload."""
+
+    key: str
+    title: str
+    description: str
+    scenario_steps: int
+    wall_s: float
+    walls_s: list[float]
+    threads: int
+    wall_1thread_s: float | None
+    parallel_efficiency: float | None
+    numpy_s: float
+    numpy_plan: str
+    scipy_s: float
+    scipy_plan: str
+    flops_per_step: float
+    other_ops_per_step: float
+    laws: list[str] = field(default_factory=list)
+
+    @property
+    def ns_per_step(self) -> float:
+        return self.wall_s / self.scenario_steps * 1e9
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.scenario_steps / self.wall_s
+
+
+def run_workload(wl: "W.Workload", *, repeats: int, counts: dict) -> Row:
+    import numba
+
+    wl.run_engine(duration_s=10 * wl.dt_s)  # compile or load the kernels, untimed
+    threads = numba.get_num_threads()
+    wall, walls = _median(wl.run_engine, repeats)
+    one = eff = None
+    n_blocks = -(-len(wl.frequency_hz) // 8) * len(wl.laws)
+    if threads > 1 and n_blocks > 1:
+        numba.set_num_threads(1)
+        try:
+            one, _ = _median(wl.run_engine, max(1, repeats // 2))
+        finally:
+            numba.set_num_threads(threads)
+        eff = one / (threads * wall)
+    numpy_s = wl.run_numpy()
+    scipy_s = wl.run_scipy()
+    flops = statistics.fmean(counts[law]["flops"] for law in wl.laws)
+    other = statistics.fmean(counts[law]["other"] for law in wl.laws)
+    return Row(wl.key, wl.title, wl.describe(), wl.scenario_steps, wall, walls, threads, one,
+               eff, numpy_s, wl.numpy_plan(), scipy_s, wl.scipy_plan(), flops, other,
+               sorted(set(wl.laws)))
+
+
+def import_time(repeats: int = 5) -> float:
+    """Median time of ``import raildamp`` in a fresh interpreter (startup excluded)."""
+    code = "import time; t = time.perf_counter(); import raildamp; print(time.perf_counter() - t)"
+    out = [float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                                check=True).stdout) for _ in range(repeats)]
+    return statistics.median(out)
+
+
+def cold_start() -> float:
+    """Wall time of ``raildamp sweep --law all --count 200`` (the paper grid at 100 s) in a
+    new process with an empty compile cache: start-up, compile and run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["RAILDAMP_CACHE_DIR"] = tmp
+        cmd = [sys.executable, "-m", "raildamp", "sweep", "--law", "all", "--fmin", "0.1",
+               "--fmax", "20", "--count", "200", "--out", str(Path(tmp) / "sweep.csv")]
+        start = time.perf_counter()
+        subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
+        return time.perf_counter() - start
+
+
+# -- report -----------------------------------------------------------------------------------
+
+def _fmt_time(s: float) -> str:
+    if s >= 3600:
+        return f"{s / 3600:.3g} h"
+    if s >= 100:
+        return f"{s:,.0f} s"
+    return f"{s:.3g} s"
+
+
+def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
+    cores = mach["cores"]
+    ghz = mach["clock_ghz_cpuinfo"]
+    peak_core = ghz * FLOPS_PER_CYCLE
+    lines = [f"raildamp bench{' --quick' if quick else ''}: {mach['cpu']}, {cores} cores, "
+             f"{mach['isa']} (LLVM target {mach['llvm_cpu']}), clock {ghz:.2f} GHz "
+             f"(/proc/cpuinfo), {extra['clock_ghz']:.2f} GHz measured; "
+             f"{mach['threads']} threads; load average {' '.join(map(str, mach['load_average']))}",
+             f"numba {mach['numba']}, llvmlite {mach['llvmlite']}, numpy {mach['numpy']}, "
+             f"scipy {mach['scipy']}, Python {mach['python']}", ""]
+    for r in rows:
+        lines.append(f"{r.key}  {r.title}: {r.description}")
+        spread = f"{min(r.walls_s):.3g}–{max(r.walls_s):.3g}"
+        who = (f"engine, {r.threads} thread{'s' if r.threads > 1 else ''}:"
+               if r.parallel_efficiency is not None else "engine, one core:")
+        lines.append(f"  {who:19s} wall "
+                     f"{r.wall_s:.3f} s (median of {len(r.walls_s)}: {spread}), "
+                     f"{r.ns_per_step:.3g} ns/scenario-step, "
+                     f"{r.steps_per_s / 1e6:,.1f} M scenario-steps/s")
+        if r.parallel_efficiency is not None:
+            lines.append(f"  engine, 1 thread:   wall {r.wall_1thread_s:.3f} s, "
+                         f"{r.wall_1thread_s / r.scenario_steps * 1e9:.3g} ns/scenario-step; "
+                         f"parallel efficiency {r.parallel_efficiency:.0%} on {r.threads} cores")
+        else:
+            lines.append("  parallel efficiency: n/a (one scenario runs on one core)")
+        lines.append(f"  numpy baseline:     {_fmt_time(r.numpy_s)} -> engine "
+                     f"{r.numpy_s / r.wall_s:,.0f}x faster  [{r.numpy_plan}]")
+        lines.append(f"  solve_ivp baseline: {_fmt_time(r.scipy_s)} -> engine "
+                     f"{r.scipy_s / r.wall_s:,.0f}x faster  [{r.scipy_plan}]")
+        used = r.threads if r.parallel_efficiency is not None else 1
+        achieved = r.flops_per_step * r.steps_per_s / 1e9
+        peak = used * peak_core
+        lines.append(f"  roofline: {r.flops_per_step:.0f} flop/scenario-step (add, sub, mul, "
+                     f"div in the compiled lane step; plus {r.other_ops_per_step:.0f} compares, "
+                     f"selects, abs) -> {achieved:.1f} GFLOP/s of {peak:.0f} GFLOP/s peak "
+                     f"({used} core{'s' if used > 1 else ''} × {ghz:.2f} GHz × "
+                     f"{FLOPS_PER_CYCLE} flop/cycle) = {achieved / peak:.0%} of peak; "
+                     f"compute-bound (the scratch of a block stays in L1)")
+        lines.append("")
+    if "import_s" in extra:
+        lines.append(f"import raildamp: {extra['import_s']:.3f} s (median over fresh "
+                     f"interpreters)")
+    if "cold_s" in extra:
+        lines.append(f"first run with an empty compile cache (raildamp sweep --law all --count "
+                     f"200, compile + 100 s runs): {extra['cold_s']:.1f} s")
+    lines += ["", "targets:" if not quick else
+              "targets (--quick: the workloads are shortened, the W1 wall-time target applies "
+              "to the full run):"]
+    measured = measured_targets(rows, extra)
+    for name, (op, limit) in TARGETS.items():
+        if name not in measured or (quick and name == "W1 warm wall time [s]"):
+            continue
+        value = measured[name]
+        ok = value <= limit if op == "<=" else value >= limit
+        shown = (f"{value:.0%}" if "efficiency" in name else
+                 f"{value / 1e6:.1f} M" if "steps/s" in name else f"{value:,.3g}")
+        lim = (f"{limit:.0%}" if "efficiency" in name else
+               f"{limit / 1e6:.0f} M" if "steps/s" in name else f"{limit:,g}")
+        lines.append(f"  {'met   ' if ok else 'MISSED'}  {name}: {shown} ({op} {lim})")
+    return "\n".join(lines)
+
+
+def measured_targets(rows: list[Row], extra: dict) -> dict:
+    by = {r.key: r for r in rows}
+    out = {}
+    if "W1" in by:
+        w1 = by["W1"]
+        out["W1 warm wall time [s]"] = w1.wall_s
+        out["W1 speed-up over numpy"] = w1.numpy_s / w1.wall_s
+        out["W1 speed-up over solve_ivp"] = w1.scipy_s / w1.wall_s
+        if w1.parallel_efficiency is not None:
+            out["W1 parallel efficiency"] = w1.parallel_efficiency
+    if "W3" in by:
+        out["W3 steps/s on one core"] = by["W3"].steps_per_s
+    if "import_s" in extra:
+        out["import raildamp [s]"] = extra["import_s"]
+    if "cold_s" in extra:
+        out["first run, empty cache [s]"] = extra["cold_s"]
+    return out
+
+
+def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = None,
+        suite=None, json_path: str | None = None, import_repeats: int = 5, out=print) -> dict:
+    """Run the suite and print the report; returns the results as a dictionary."""
+    from raildamp.studies.bench import count_operations
+
+    suite = W.workloads(quick=quick) if suite is None else suite
+    repeats = repeats or (3 if quick else 5)
+    cold = (not quick) if cold is None else cold
+    mach = machine()
+    extra = {"clock_ghz": measured_clock_ghz()}
+    laws = sorted({law for wl in suite for law in wl.laws})
+    counts = {law: count_operations(law) for law in laws}
+    rows = [run_workload(wl, repeats=repeats, counts=counts) for wl in suite]
+    extra["import_s"] = import_time(import_repeats)
+    if cold:
+        extra["cold_s"] = cold_start()
+    text = report(rows, mach, extra, quick)
+    out(text)
+    result = {"machine": mach, "extra": extra, "counts": counts,
+              "workloads": [{**asdict(r), "ns_per_step": r.ns_per_step} for r in rows],
+              "targets": measured_targets(rows, extra)}
+    if json_path:
+        Path(json_path).write_text(json.dumps(result, indent=1, default=float))
+    return result
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="benchmarks/runner.py", description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short versions (a few seconds each)")
+    ap.add_argument("--repeats", type=int, default=None, help="engine repeats (median)")
+    ap.add_argument("--no-cold", action="store_true", help="skip the empty-cache first run")
+    ap.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    args = ap.parse_args(argv)
+    run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
+        json_path=args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

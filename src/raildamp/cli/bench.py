@@ -1,0 +1,71 @@
+"""``raildamp bench``: the benchmark suite (engine against the numpy and solve_ivp
+baselines, timed in the same run)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+from ..errors import ConfigError
+
+HELP = "time the engine on the benchmark workloads against the numpy and solve_ivp baselines"
+DESCRIPTION = """\
+Times the engine on W1 (the paper grid: 7 laws × 200 frequencies × 100 s), W2 (a tuning-style
+batch: 512 parameter variants × 40 frequencies × 30 s) and W3 (one scenario, one hour), each
+against the plain-numpy and solve_ivp baselines run in the same process (on a part of the
+workload, scaled; the scaling is printed). Prints per workload: wall time, ns per
+scenario-step, the ratio to each baseline, the parallel efficiency (1 thread against all)
+and a roofline line; then import time, a first run with an empty compile cache, and the
+targets. Needs the source checkout (the suite lives in benchmarks/, next to src/).
+
+example: raildamp bench --quick
+"""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("bench", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--quick", action="store_true",
+                   help="short versions of the workloads (about a minute in all)")
+    p.add_argument("--repeats", type=int, default=None, metavar="N",
+                   help="engine repeats per workload, the median is reported "
+                        "(default 5, or 3 with --quick)")
+    p.add_argument("--no-cold", action="store_true",
+                   help="skip the first run with an empty compile cache")
+    p.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    p.set_defaults(run=run)
+
+
+def benchmarks_dir(root: Path | None = None) -> Path:
+    """``benchmarks/`` of the source checkout this raildamp was installed from (or of
+    ``root``)."""
+    if root is None:
+        root = Path(__file__).resolve().parents[3]  # src/raildamp/cli/bench.py -> checkout
+    path = Path(root) / "benchmarks"
+    if not (path / "runner.py").is_file():
+        raise ConfigError(f"benchmarks/ not found next to src/ (looked in {root}); "
+                          f"'raildamp bench' needs a source checkout of raildamp")
+    return path
+
+
+def load_runner():
+    path = benchmarks_dir()
+    if str(path) not in sys.path:
+        sys.path.insert(0, str(path))
+    name = "raildamp_bench_runner"
+    spec = importlib.util.spec_from_file_location(name, path / "runner.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module  # dataclasses look their module up by name
+    spec.loader.exec_module(module)
+    return module
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.repeats is not None and args.repeats < 1:
+        raise ConfigError(f"--repeats must be a positive whole number, got {args.repeats}")
+    runner = load_runner()
+    runner.run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
+               json_path=args.json)
+    return 0

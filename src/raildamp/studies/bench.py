@@ -1,0 +1,65 @@
+"""Library side of ``raildamp bench``: what the engine computes per scenario-step.
+
+The timing suite itself lives in the source checkout (``benchmarks/``), next to the
+baselines it is compared with.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+__all__ = ["count_operations"]
+
+_FLOPS = ("fadd", "fsub", "fmul", "fdiv")
+_OTHER = ("fcmp", "select", "call double @llvm.fabs", "call double @llvm.maxnum",
+          "call double @llvm.minnum")
+
+
+def count_operations(law: str) -> dict:
+    """Floating-point operations of one scenario-step of ``law``, counted in the optimised
+    LLVM IR of the engine's lane step compiled for one lane (``stage`` evaluation, sine
+    input, metric sums and divergence check included).
+
+    Returns
+    -------
+    dict
+        ``flops``: additions, subtractions, multiplications and divisions; ``divisions``;
+        ``other``: comparisons, selects and absolute values; ``by_op``: the counts.
+    """
+    from ..control import get_law, pack_parameters
+    from ..control._layout import N_PACKED
+    from ..parameters import ParameterSet
+    from ..simulate import _kernel as K
+
+    spec = get_law(law)
+    params = ParameterSet().replace(fc_hz=1.77, fcn_hz=1.73, fsa_hz=2.0)
+    p = tuple(float(x) for x in pack_parameters(spec, params)[:N_PACKED])
+    v = params.vehicle
+    step = K.lane_step(spec.law_id)
+    dt = 1e-3
+    step(np.zeros(K.N_ROWS), 0, p, v.secondary_stiffness, v.primary_stiffness,
+         -1.0 / v.carbody_mass, 1.0 / v.bogie_mass, 0.5 * dt, dt, dt / 6.0, True, False, False,
+         p[0], p[1])
+    ir = step.inspect_llvm(step.signatures[0])
+    body = _function_body(ir, f"lane_step_law{spec.law_id}")
+    by_op = {op: len(re.findall(rf"= {op} ", body)) for op in _FLOPS}
+    for op in _OTHER:
+        key = op.split("@llvm.")[-1] if "@llvm." in op else op
+        by_op[key] = len(re.findall(rf"= {re.escape(op)}[ (.]", body))
+    return {"flops": sum(by_op[op] for op in _FLOPS), "divisions": by_op["fdiv"],
+            "other": sum(v for k, v in by_op.items() if k not in _FLOPS), "by_op": by_op}
+
+
+def _function_body(ir: str, name: str) -> str:
+    """The body of the compiled function (not its Python wrappers) in a module's IR."""
+    out, inside = [], False
+    for line in ir.splitlines():
+        if line.startswith("define"):
+            inside = name in line and "cpython" not in line and "cfunc" not in line
+        elif inside and line.startswith("}"):
+            inside = False
+        elif inside:
+            out.append(line)
+    return "\n".join(out)
