@@ -209,6 +209,46 @@ def test_long_run_stays_within_tolerance_of_the_oracle():
         assert rel <= TOLERANCE, (key, rel)
 
 
+def test_long_schedules_match_the_oracle():
+    # 6 and 7 regions: more than the few-region variant of the kernels covers
+    alpha, t_alpha = (1.0, 2.0, 3.0, 5.0, 6.0, 8.0), (0.005, 0.01, 0.02, 0.05, 0.1)
+    beta, t_beta = (1.0, 1.1, 1.25, 1.4, 1.5, 1.75, 2.0), (0.004, 0.008, 0.015, 0.025, 0.05, 0.1)
+    params = PARAMS.replace(alpha=alpha, alpha_thresholds_m_s=t_alpha, beta=beta,
+                            beta_thresholds_m_s=t_beta)
+    over = {"alpha": alpha, "alpha_thresholds": t_alpha, "beta": beta, "beta_thresholds": t_beta}
+    r = rd.simulate(["new-sh", "new-dv", "new-sh-dv"], rd.SteppedSine([0.8, 6.6, 14.6]),
+                    params=params, duration=DURATION)
+    for i, law in enumerate(r.laws):
+        for j, f in enumerate((0.8, 6.6, 14.6)):
+            ref = naive.simulate_naive(law, f, duration_s=DURATION, fc_hz=FC, fcn_hz=FCN,
+                                       params=over)
+            for key, rel in _compare(ref, _engine_metrics(r, i, j), 0.0).items():
+                assert rel <= TOLERANCE, (law, f, key, rel)
+
+
+@pytest.mark.parametrize("law", ["new-sh", "new-dv", "new-sh-dv"])
+def test_few_region_kernels_equal_the_general_ones(law):
+    # the same block through the 5-region and the 8-region variants: identical bits
+    law_id = get_law(law).law_id
+    p = pack_parameters(get_law(law), PARAMS)
+    v = PARAMS.vehicle
+    outs = []
+    for regions in (5, 8):
+        exc = np.zeros((K.LANES, 4))
+        exc[:, 0] = 0.005
+        exc[:, 1] = np.linspace(0.5, 20.0, K.LANES)
+        state = np.zeros((K.LANES, K.N_STATE))
+        out = np.zeros((K.LANES, K.N_OUT))
+        K.block_kernel(law_id, K.LANES, regions)(
+            p, v.carbody_mass, v.bogie_mass, v.secondary_stiffness, v.primary_stiffness,
+            K.EXC_SINE, exc, np.zeros((1, 1)), np.zeros(K.LANES, dtype=np.int64), DT, 0, 2000,
+            0, 1, False, state, 0, np.zeros((K.LANES, 0, K.N_HIST)), out, K.LANES)
+        outs.append((out, state))
+    np.testing.assert_array_equal(outs[0][0], outs[1][0])
+    np.testing.assert_array_equal(outs[0][1], outs[1][1])
+    assert K.block_kernel(law_id, K.LANES, 5) is not K.block_kernel(law_id, K.LANES, 8)
+
+
 # -- engine properties ---------------------------------------------------------------------
 
 def test_changing_values_does_not_recompile():

@@ -25,6 +25,10 @@ LAW_KERNELS = (passive_damping, skyhook_damping, dv_damping, sh_dv_damping,
 #: Law ids whose coefficient depends on the carbody acceleration (the mixed laws, ADD).
 USES_ACCELERATION = (3, 6, 9, 10)
 
+#: Law ids whose coefficient depends on velocity-region schedules (new SH, new DV, new
+#: mixed SH–DV): the engine has a faster variant for schedules of few regions.
+REGION_LAWS = (4, 5, 6)
+
 #: Selector laws as ``(parts, select)``: ``parts(d, vr, v_body, p)`` gives the two
 #: coefficients, ``select(v_body, a_body, p)`` is True for the first. The law equals
 #: ``parts[0] if select else parts[1]``; the engine evaluates the parts once per state and

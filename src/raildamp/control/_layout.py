@@ -88,6 +88,25 @@ def scaled_region_gain(speed, p, gains_index, thresholds_index, scale):
     return _pick(m3, g_hi, g_lo)
 
 
+@jit(forceinline=True)
+def scaled_region_gain5(speed, p, gains_index, thresholds_index, scale):
+    """:func:`scaled_region_gain` for schedules of at most 5 regions (the paper's 4 and 5):
+    4 comparisons and a select tree over the first 5 slots (the others are copies of the
+    last gain behind +inf thresholds, so they cannot be reached). The engine picks this
+    variant for a controller whose schedules fit."""
+    m0 = speed > p[thresholds_index]
+    m1 = speed > p[thresholds_index + 1]
+    m2 = speed > p[thresholds_index + 2]
+    m3 = speed > p[thresholds_index + 3]
+    g_hi = _pick(m2, _pick(m3, p[gains_index + 4] * scale, p[gains_index + 3] * scale),
+                 p[gains_index + 2] * scale)
+    g_lo = _pick(m0, p[gains_index + 1] * scale, p[gains_index] * scale)
+    return _pick(m1, g_hi, g_lo)
+
+
+#: Region count up to which :func:`scaled_region_gain5` may replace the general one.
+FEW_REGIONS = 5
+
 assert MAX_REGIONS == 8, "region_gain is written out for 8 regions"
 
 

@@ -43,8 +43,8 @@ from numba import types as nbtypes
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from ..control._dispatch import LAW_KERNELS, SPLIT_LAWS, USES_ACCELERATION
-from ..control._layout import N_PACKED
+from ..control._dispatch import LAW_KERNELS, REGION_LAWS, SPLIT_LAWS, USES_ACCELERATION
+from ..control._layout import FEW_REGIONS, N_PACKED, P_N_ALPHA, P_N_BETA
 from .._jit import jit
 
 # -- status codes ------------------------------------------------------------------------
@@ -594,26 +594,66 @@ def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, s
     return jit(block, cache=cache) if jitted else block
 
 
-_BLOCKS: dict[tuple[int, int], object] = {}
+_BLOCKS: dict[tuple[int, int, int], object] = {}
 _BLOCKS_LOCK = threading.Lock()
+_FEW: dict[int, tuple] = {}
 
 
-def block_kernel(law_id: int, width: int = LANES):
+def _few_regions_variant(law_id: int):
+    """``(law, split)`` of region law ``law_id`` with ``scaled_region_gain5`` in place of
+    the general region search (the law's own code, globals rebound, cached under new
+    names)."""
+    if law_id not in _FEW:
+        from ..control import _layout, new_displacement_velocity, new_mixed_sh_dv, new_skyhook
+
+        def variant(func, **extra):
+            name = getattr(func, "py_func", func).__name__
+            py = _rebind(func, f"{name}_r{FEW_REGIONS}",
+                         scaled_region_gain=_layout.scaled_region_gain5, **extra)
+            return py if numba.config.DISABLE_JIT else jit(py, forceinline=True)
+
+        sh = variant(new_skyhook.new_skyhook_damping)
+        dv = variant(new_displacement_velocity.new_dv_damping)
+        laws = {4: (sh, None), 5: (dv, None),
+                6: (variant(new_mixed_sh_dv.new_sh_dv_damping),
+                    (variant(new_mixed_sh_dv.new_sh_dv_parts, new_skyhook_damping=sh,
+                             new_dv_damping=dv), new_mixed_sh_dv.new_sh_dv_select))}
+        _FEW.update(laws)
+    return _FEW[law_id]
+
+
+def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS):
     """The block kernel of built-in law ``law_id`` over ``width`` lanes (``LANES``, or 1
-    for a block whose lanes are all the same scenario), made on first use; compiled on its
-    first call, or loaded from numba's on-disk cache."""
-    key = (int(law_id), int(width))
+    for a block whose lanes are all the same scenario), for schedules of up to ``regions``
+    velocity regions (``FEW_REGIONS``, or ``MAX_REGIONS``; region laws only); made on
+    first use, compiled on its first call or loaded from numba's on-disk cache."""
+    law_id = int(law_id)
+    regions = int(regions) if law_id in REGION_LAWS else 0
+    few = law_id in REGION_LAWS and regions <= FEW_REGIONS
+    key = (law_id, int(width), FEW_REGIONS if few else regions)
     with _BLOCKS_LOCK:
         if key not in _BLOCKS:
-            _BLOCKS[key] = _specialise(LAW_KERNELS[key[0]], key[0] in USES_ACCELERATION,
-                                       f"run_block_law{key[0]}", width=key[1],
-                                       split=SPLIT_LAWS.get(key[0]))
+            law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
+            name = f"run_block_law{law_id}"
+            if few:
+                law, split = _few_regions_variant(law_id)
+                name += f"_r{FEW_REGIONS}"
+            _BLOCKS[key] = _specialise(law, law_id in USES_ACCELERATION, name, width=key[1],
+                                       split=split)
         return _BLOCKS[key]
+
+
+def regions_of(p) -> int:
+    """The number of velocity regions a controller's packed parameters use (the larger of
+    its two schedules)."""
+    if p.shape[0] <= max(P_N_ALPHA, P_N_BETA):  # a user law's vector
+        return 0
+    return int(max(p[P_N_ALPHA], p[P_N_BETA]))
 
 
 #: Rough cost of a block-step by law id (ns per scenario-step measured on one core), to
 #: hand out the expensive blocks first: the last blocks to finish are then short ones.
-_COST = (4.0, 6.5, 6.5, 9.0, 10.0, 10.0, 12.0, 6.5, 7.0, 5.0, 6.0)
+_COST = (4.0, 6.0, 6.0, 8.5, 8.5, 8.5, 12.0, 6.0, 7.0, 5.0, 6.0)
 
 
 def _same_scenario(lo, hi, exc_params, input_index, states):
@@ -645,7 +685,7 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
     for b in range(n_blocks):
         lo = b * LANES
         width = 1 if _same_scenario(lo, lo + LANES, exc_params, input_index, states) else LANES
-        plan.append((b, lo, width, kernel_of(law_ids[b], width)))
+        plan.append((b, lo, width, kernel_of(law_ids[b], width, regions_of(law_params[b]))))
     cost = [(_COST[i] if 0 <= i < len(_COST) else 10.0) * w
             for i, w in zip(law_ids.tolist(), (task[2] for task in plan))]
     plan = [plan[b] for b in sorted(range(n_blocks), key=lambda b: -cost[b])]
@@ -728,7 +768,7 @@ def build_user_batch_kernel(user_kernel):
         user_law = numba.njit(nogil=True, forceinline=True)(user_law)
     blocks = {}
 
-    def kernel_of(_law_id, width):
+    def kernel_of(_law_id, width, _regions):
         if width not in blocks:
             blocks[width] = _specialise(user_law, True, "run_block_user", width=width,
                                         user=True, cache=False)
@@ -745,13 +785,16 @@ def build_user_batch_kernel(user_kernel):
     return run_user_batch
 
 
-def lane_step(law_id: int):
-    """One lane's RK4 step of built-in law ``law_id`` as a function of its own (one lane,
-    not cached, not force-inlined), to inspect what the engine computes per
-    scenario-step (``raildamp.studies.bench.count_operations``)."""
+def lane_step(law_id: int, regions: int = FEW_REGIONS):
+    """One lane's RK4 step of built-in law ``law_id`` (the variant for ``regions``
+    velocity regions) as a function of its own (one lane, not cached, not force-inlined),
+    to inspect what the engine computes per scenario-step
+    (``raildamp.studies.bench.count_operations``)."""
     law_id = int(law_id)
-    split = SPLIT_LAWS.get(law_id)
+    law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
+    if law_id in REGION_LAWS and regions <= FEW_REGIONS:
+        law, split = _few_regions_variant(law_id)
     extra = {} if split is None else dict(SPLIT=True, PARTS=split[0], SELECT=split[1])
-    py = _rebind(_lane_step_template, f"lane_step_law{law_id}", LAW=LAW_KERNELS[law_id],
+    py = _rebind(_lane_step_template, f"lane_step_law{law_id}", LAW=law,
                  USES_ACCEL=law_id in USES_ACCELERATION, W=1, **extra)
     return py if numba.config.DISABLE_JIT else jit(py, cache=False)

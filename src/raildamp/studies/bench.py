@@ -18,9 +18,9 @@ _OTHER = ("fcmp", "select", "call double @llvm.fabs", "call double @llvm.maxnum"
 
 
 def count_operations(law: str) -> dict:
-    """Floating-point operations of one scenario-step of ``law``, counted in the optimised
-    LLVM IR of the engine's lane step compiled for one lane (``stage`` evaluation, sine
-    input, metric sums and divergence check included).
+    """Floating-point operations of one scenario-step of ``law`` under the default
+    parameters, counted in the optimised LLVM IR of the engine's lane step compiled for
+    one lane (``stage`` evaluation, sine input, metric sums and divergence check included).
 
     Returns
     -------
@@ -35,9 +35,10 @@ def count_operations(law: str) -> dict:
 
     spec = get_law(law)
     params = ParameterSet().replace(fc_hz=1.77, fcn_hz=1.73, fsa_hz=2.0)
-    p = tuple(float(x) for x in pack_parameters(spec, params)[:N_PACKED])
+    packed = pack_parameters(spec, params)
+    p = tuple(float(x) for x in packed[:N_PACKED])
     v = params.vehicle
-    step = K.lane_step(spec.law_id)
+    step = K.lane_step(spec.law_id, K.regions_of(packed))
     dt = 1e-3
     step(np.zeros(K.N_ROWS), 0, p, v.secondary_stiffness, v.primary_stiffness,
          -1.0 / v.carbody_mass, 1.0 / v.bogie_mass, 0.5 * dt, dt, dt / 6.0, True, False, False,
