@@ -25,10 +25,21 @@ The law is bound at compile time: one block kernel per law, made from the same s
 rebinding its globals (:func:`block_kernel`), compiled on first use only and cached on
 disk. The pieces of a step that do not depend on the law are separate functions compiled
 once (``forceinline``: LLVM inlines them, numba's front end types them once), which keeps
-the per-law compile short. A block whose lanes all repeat one scenario (a lone case,
-padded) runs a one-lane kernel. The blocks of a batch are run by
-``numba.get_num_threads()`` threads (the kernels release the GIL), each taking the next
-block when it is done; a prange kernel would have to compile every law's kernel at once.
+the per-law compile short. Law-specific shortcuts, all giving the law's own values:
+the end-of-step value is reused at the next step's start when the law does not read the
+held acceleration; a selector law (SH–DV, new SH–DV) has its two parts evaluated once per
+state and selected with the acceleration before and after the step; region laws whose
+schedules have at most 5 regions run a variant that searches 5 slots, not 8. A block
+whose lanes all repeat one scenario (a lone case, padded) runs a one-lane kernel.
+
+The blocks of a batch are run by ``numba.get_num_threads()`` threads (the kernels release
+the GIL), each taking the next block, the most expensive first; a prange kernel would
+have to compile every law's kernel at once.
+
+The arithmetic differs from ``tests/naive.py`` by rounding only (products by ``1/m``
+instead of divisions, the velocity updates and RK4 sums associated to keep the
+dependency chain short, the sine by rotation): metrics agree to ~1e-13
+(``tests/test_engine_equivalence.py``).
 """
 
 from __future__ import annotations
