@@ -155,15 +155,22 @@ def run_workload(wl: "W.Workload", *, repeats: int, counts: dict) -> Row:
 
     wl.run_engine(duration_s=10 * wl.dt_s)  # compile or load the kernels, untimed
     threads = numba.get_num_threads()
-    wall, walls = _median(wl.run_engine, repeats)
-    one = eff = None
     n_blocks = -(-len(wl.frequency_hz) // 8) * len(wl.laws)
-    if threads > 1 and n_blocks > 1:
-        numba.set_num_threads(1)
-        try:
-            one, _ = _median(wl.run_engine, max(1, repeats // 2))
-        finally:
-            numba.set_num_threads(threads)
+    parallel = threads > 1 and n_blocks > 1
+    # all threads and one thread alternate, so that both see the same state of the machine
+    walls, ones = [], []
+    for r in range(repeats):
+        walls.append(_timed(wl.run_engine))
+        if parallel and r < max(1, repeats // 2):
+            numba.set_num_threads(1)
+            try:
+                ones.append(_timed(wl.run_engine))
+            finally:
+                numba.set_num_threads(threads)
+    wall = statistics.median(walls)
+    one = eff = None
+    if parallel:
+        one = statistics.median(ones)
         eff = one / (threads * wall)
     numpy_s = wl.run_numpy()
     scipy_s = wl.run_scipy()
@@ -237,12 +244,20 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
         used = r.threads if r.parallel_efficiency is not None else 1
         achieved = r.flops_per_step * r.steps_per_s / 1e9
         peak = used * peak_core
+        peak_measured = used * extra["clock_ghz"] * FLOPS_PER_CYCLE
+        if r.parallel_efficiency is not None:
+            bound = ("throughput-bound on the vector units (the scratch of a block stays in "
+                     "L1, no memory traffic per step)")
+        else:
+            cycles = r.wall_s / r.scenario_steps * extra["clock_ghz"] * 1e9
+            bound = (f"latency-bound: one scenario is one dependency chain, {cycles:.0f} "
+                     f"cycles per step at {extra['clock_ghz']:.2f} GHz")
         lines.append(f"  roofline: {r.flops_per_step:.0f} flop/scenario-step (add, sub, mul, "
                      f"div in the compiled lane step; plus {r.other_ops_per_step:.0f} compares, "
                      f"selects, abs) -> {achieved:.1f} GFLOP/s of {peak:.0f} GFLOP/s peak "
                      f"({used} core{'s' if used > 1 else ''} × {ghz:.2f} GHz × "
-                     f"{FLOPS_PER_CYCLE} flop/cycle) = {achieved / peak:.0%} of peak; "
-                     f"compute-bound (the scratch of a block stays in L1)")
+                     f"{FLOPS_PER_CYCLE} flop/cycle) = {achieved / peak:.0%} of peak "
+                     f"({achieved / peak_measured:.0%} at the measured clock); {bound}")
         lines.append("")
     if "import_s" in extra:
         lines.append(f"import raildamp: {extra['import_s']:.3f} s (median over fresh "
