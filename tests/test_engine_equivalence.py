@@ -252,9 +252,13 @@ def test_few_region_kernels_equal_the_general_ones(law):
 # -- engine properties ---------------------------------------------------------------------
 
 def test_changing_values_does_not_recompile():
-    kernel = K.block_kernel(get_law("new-sh-dv").law_id)
+    law_id = get_law("new-sh-dv").law_id
+    kernel = K.block_kernel(law_id)  # stage evaluation of a sine
+    generic = K.block_kernel(law_id, generic=True)  # the rest (here: sampled, history)
     rd.simulate("new-sh-dv", rd.SteppedSine([1.0, 2.0]), params=PARAMS, duration=0.05)
-    before = len(kernel.overloads)
+    rd.simulate("new-sh-dv", rd.SteppedSine([1.0, 2.0]), params=PARAMS, duration=0.05,
+                evaluation="sampled")
+    before = len(kernel.overloads), len(generic.overloads)
     variants = [PARAMS.replace(csky=4e4, fcn_hz=2.3, alpha=(1.0, 2.0, 4.0),
                                alpha_thresholds_m_s=(0.01, 0.05)),
                 PARAMS.replace(carbody_mass=8000.0, cmax=3e4)]
@@ -263,7 +267,7 @@ def test_changing_values_does_not_recompile():
                     dt=5e-4, settle=0.02)
         rd.simulate("new-sh-dv", rd.SteppedSine([1.5]), params=p, duration=0.1,
                     evaluation="sampled", controller_period=2e-3, history_every=5)
-    assert len(kernel.overloads) == before == 1
+    assert (len(kernel.overloads), len(generic.overloads)) == before == (1, 1)
 
 
 def test_kernels_are_loaded_from_the_disk_cache_by_a_new_process():

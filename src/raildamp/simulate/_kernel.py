@@ -113,9 +113,9 @@ R_C_END = 8  # the coefficient at the end of the last step (law or held)
 R_D = 9  # relative displacement at the end of the last step
 R_VR = 10  # relative velocity at the end of the last step
 R_YW0, R_YWM, R_YWE, R_AW = 11, 12, 13, 14  # input at t, t + dt/2, t + dt; ÿw(t + dt)
-R_SIN, R_COS = 15, 16  # sin, cos of ω·t (rotation recurrence)
+R_SIN, R_COS = 15, 16  # A·sin, A·cos of ω·t (rotation recurrence)
 R_ROT_C, R_ROT_S = 17, 18  # cos, sin of ω·dt/2
-R_AMP, R_NEG_AW2 = 19, 20  # A and −A·ω²
+R_AMP, R_NEG_W2 = 19, 20  # A and −ω²
 R_FAIL = 21  # step (1-based, global) at which a lane diverged, 0 if it did not
 R_ENERGY_K0 = 22  # energy at the start of the metric window
 R_C_LO, R_C_HI = 23, 24  # a selector law's two coefficients at the current state
@@ -211,7 +211,7 @@ def _load(z, state, exc, n, w, half):
         amp = exc[l, 0]
         omega = 2.0 * math.pi * exc[l, 1]
         z[R_AMP * w + l] = amp
-        z[R_NEG_AW2 * w + l] = -amp * omega * omega
+        z[R_NEG_W2 * w + l] = -(omega * omega)
         z[R_ROT_C * w + l] = math.cos(omega * half)
         z[R_ROT_S * w + l] = math.sin(omega * half)
 
@@ -237,13 +237,15 @@ def _store(z, state, out, n, w, n_samples):
 
 @jit
 def _sine_sync(z, exc, n, w, kg, dt):
-    """sin, cos of ω·t_kg: exact at the last multiple of SINE_RESYNC_STEPS, then advanced
-    by the same rotations as the step loop (so a chunk starting anywhere repeats them)."""
+    """A·sin, A·cos of ω·t_kg: exact at the last multiple of SINE_RESYNC_STEPS, then
+    advanced by the same rotations as the step loop (so a chunk starting anywhere repeats
+    them)."""
     k_sync = kg - kg % SINE_RESYNC_STEPS
     for l in range(n):
         omega = 2.0 * math.pi * exc[l, 1]
-        s = math.sin(omega * (k_sync * dt))
-        co = math.cos(omega * (k_sync * dt))
+        amp = exc[l, 0]
+        s = amp * math.sin(omega * (k_sync * dt))
+        co = amp * math.cos(omega * (k_sync * dt))
         rc = z[R_ROT_C * w + l]
         rs = z[R_ROT_S * w + l]
         for _ in range(kg - k_sync):
@@ -254,7 +256,7 @@ def _sine_sync(z, exc, n, w, kg, dt):
 
 @jit(forceinline=True)
 def _rotate(s, co, rc, rs):
-    """Advance (sin, cos) by two half-step rotations: (s_end, c_end, s_mid, c_mid)."""
+    """Advance (A·sin, A·cos) by two half-step rotations: (s_end, c_end, s_mid, c_mid)."""
     sm = s * rc + co * rs
     cm = co * rc - s * rs
     return sm * rc + cm * rs, cm * rc - sm * rs, sm, cm
@@ -292,19 +294,18 @@ def _sampled_rows(z, inputs, rows, n, w, k, inv_half_sq):
 @jit(forceinline=True)
 def _input(z, i, w, is_sine):
     """Input of lane ``i`` (its index in row 0) over the step: ``yw`` at t, t + dt/2,
-    t + dt and ``ÿw(t + dt)``; the sine's rotation is advanced (its rows are unused by
-    the other kinds, whose rows were filled before the lane loop)."""
+    t + dt and ``ÿw(t + dt)``. The sine rows hold ``A·sin``, ``A·cos``, advanced here by
+    a rotation; the other kinds' rows were filled before the lane loop."""
     s = z[R_SIN * w + i]
     co = z[R_COS * w + i]
     se, ce, sm, cm = _rotate(s, co, z[R_ROT_C * w + i], z[R_ROT_S * w + i])
     z[R_SIN * w + i] = se
     z[R_COS * w + i] = ce
-    amp = z[R_AMP * w + i]
     # both sides are loaded/computed, then selected (a load under a branch would stop
     # the lane loop from vectorising)
-    return (_pick(is_sine, amp * s, z[R_YW0 * w + i]), _pick(is_sine, amp * sm, z[R_YWM * w + i]),
-            _pick(is_sine, amp * se, z[R_YWE * w + i]),
-            _pick(is_sine, z[R_NEG_AW2 * w + i] * se, z[R_AW * w + i]))
+    return (_pick(is_sine, s, z[R_YW0 * w + i]), _pick(is_sine, sm, z[R_YWM * w + i]),
+            _pick(is_sine, se, z[R_YWE * w + i]),
+            _pick(is_sine, z[R_NEG_W2 * w + i] * se, z[R_AW * w + i]))
 
 
 @jit(forceinline=True)
@@ -385,9 +386,11 @@ def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, neg_inv_mc, aw
     z[a + OUT_MAX_A1 * w] = abs(a1h) if abs(a1h) > m else m
     m = z[a + OUT_MAX_D * w]
     z[a + OUT_MAX_D * w] = abs(d) if abs(d) > m else m
-    ok = ((abs(y1) < DIVERGENCE_BOUND) & (abs(v1) < DIVERGENCE_BOUND)
-          & (abs(y2) < DIVERGENCE_BOUND) & (abs(v2) < DIVERGENCE_BOUND)
-          & (abs(a1h) < ACCELERATION_BOUND))
+    # the largest |state| (a NaN in the state that the selects drop makes a1h NaN too)
+    m = _pick(abs(y1) > abs(v1), abs(y1), abs(v1))
+    m = _pick(abs(y2) > m, abs(y2), m)
+    m = _pick(abs(v2) > m, abs(v2), m)
+    ok = (m < DIVERGENCE_BOUND) & (abs(a1h) < ACCELERATION_BOUND)
     return 0 if ok else 1
 
 
@@ -440,6 +443,7 @@ SPLIT = False  #: LAW is ``PARTS`` selected by ``SELECT`` (``_dispatch.SPLIT_LAW
 PARTS = _law_placeholder
 SELECT = _law_placeholder
 W = LANES  #: block width (lanes), fixes the scratch layout
+GENERIC = True  #: False: ``stage`` evaluation of a stepped sine only (constants fold)
 LANE_STEP = None  #: the law's :func:`_lane_step_template`
 PARAMS = _packed_tuple  #: how the law receives ``p``: :func:`_packed_tuple` or :func:`_stack_copy`
 
@@ -518,6 +522,9 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
     are numbered globally from ``k_offset`` (``t_k = k·dt``), so chunked runs repeat the
     arithmetic of one run; samples after chunk-local step ``k0`` enter the sums. Returns 0.
     """
+    if not GENERIC:  # the kernel for stage evaluation of a sine (see block_kernel)
+        sampled = False
+        kind = EXC_SINE
     z = np.zeros(N_ROWS * W)
     q = PARAMS(p)  # what the law reads: a tuple (built-in laws) or a stack copy (user)
     half = 0.5 * dt
@@ -587,7 +594,8 @@ def _rebind(func, name=None, **replacements):
     return new
 
 
-def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, split=None):
+def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, split=None,
+                generic=True):
     """The block kernel of ``width`` lanes with ``law`` (a ``forceinline`` kernel) in it."""
     jitted = not numba.config.DISABLE_JIT
     if user:
@@ -600,12 +608,12 @@ def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, s
     step = _rebind(_lane_step_template, f"{name}_w{width}_lane", **fixed)
     if jitted:
         step = jit(step, cache=cache, forceinline=True)
-    block = _rebind(_block_template, f"{name}_w{width}", LANE_STEP=step, PARAMS=params,
-                    **fixed)
+    block = _rebind(_block_template, f"{name}_w{width}" + ("" if generic else "_stage_sine"),
+                    LANE_STEP=step, PARAMS=params, GENERIC=bool(generic), **fixed)
     return jit(block, cache=cache) if jitted else block
 
 
-_BLOCKS: dict[tuple[int, int, int], object] = {}
+_BLOCKS: dict[tuple[int, int, int, bool], object] = {}
 _BLOCKS_LOCK = threading.Lock()
 _FEW: dict[int, tuple] = {}
 
@@ -633,15 +641,18 @@ def _few_regions_variant(law_id: int):
     return _FEW[law_id]
 
 
-def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS):
+def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
+                 generic: bool = False):
     """The block kernel of built-in law ``law_id`` over ``width`` lanes (``LANES``, or 1
     for a block whose lanes are all the same scenario), for schedules of up to ``regions``
-    velocity regions (``FEW_REGIONS``, or ``MAX_REGIONS``; region laws only); made on
-    first use, compiled on its first call or loaded from numba's on-disk cache."""
+    velocity regions (``FEW_REGIONS``, or ``MAX_REGIONS``; region laws only), either for
+    ``stage`` evaluation of a stepped sine (``generic=False``: the sweeps, the tuner) or
+    for any evaluation and input. Made on first use, compiled on its first call or loaded
+    from numba's on-disk cache: a run compiles only the variants it needs."""
     law_id = int(law_id)
     regions = int(regions) if law_id in REGION_LAWS else 0
     few = law_id in REGION_LAWS and regions <= FEW_REGIONS
-    key = (law_id, int(width), FEW_REGIONS if few else regions)
+    key = (law_id, int(width), FEW_REGIONS if few else regions, bool(generic))
     with _BLOCKS_LOCK:
         if key not in _BLOCKS:
             law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
@@ -650,7 +661,7 @@ def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS):
                 law, split = _few_regions_variant(law_id)
                 name += f"_r{FEW_REGIONS}"
             _BLOCKS[key] = _specialise(law, law_id in USES_ACCELERATION, name, width=key[1],
-                                       split=split)
+                                       split=split, generic=key[3])
         return _BLOCKS[key]
 
 
@@ -696,7 +707,9 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
     for b in range(n_blocks):
         lo = b * LANES
         width = 1 if _same_scenario(lo, lo + LANES, exc_params, input_index, states) else LANES
-        plan.append((b, lo, width, kernel_of(law_ids[b], width, regions_of(law_params[b]))))
+        generic = sampled or exc_kind[b] != EXC_SINE
+        plan.append((b, lo, width, kernel_of(law_ids[b], width, regions_of(law_params[b]),
+                                             generic)))
     cost = [(_COST[i] if 0 <= i < len(_COST) else 10.0) * w
             for i, w in zip(law_ids.tolist(), (task[2] for task in plan))]
     plan = [plan[b] for b in sorted(range(n_blocks), key=lambda b: -cost[b])]
@@ -779,7 +792,7 @@ def build_user_batch_kernel(user_kernel):
         user_law = numba.njit(nogil=True, forceinline=True)(user_law)
     blocks = {}
 
-    def kernel_of(_law_id, width, _regions):
+    def kernel_of(_law_id, width, _regions, _generic):
         if width not in blocks:
             blocks[width] = _specialise(user_law, True, "run_block_user", width=width,
                                         user=True, cache=False)
@@ -796,16 +809,26 @@ def build_user_batch_kernel(user_kernel):
     return run_user_batch
 
 
+def _stage_sine_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, cmin,
+                              cmax):
+    return LANE_STEP(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, True, False, False,
+                     cmin, cmax)
+
+
 def lane_step(law_id: int, regions: int = FEW_REGIONS):
     """One lane's RK4 step of built-in law ``law_id`` (the variant for ``regions``
-    velocity regions) as a function of its own (one lane, not cached, not force-inlined),
-    to inspect what the engine computes per scenario-step
-    (``raildamp.studies.bench.count_operations``)."""
+    velocity regions, ``stage`` evaluation of a sine) as a function of its own (one lane,
+    not cached), to inspect what the engine computes per scenario-step
+    (``raildamp.studies.bench.count_operations``). Arguments: those of
+    :func:`_lane_step_template` without ``is_sine, sampled, update_hold``."""
     law_id = int(law_id)
     law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
     if law_id in REGION_LAWS and regions <= FEW_REGIONS:
         law, split = _few_regions_variant(law_id)
     extra = {} if split is None else dict(SPLIT=True, PARTS=split[0], SELECT=split[1])
-    py = _rebind(_lane_step_template, f"lane_step_law{law_id}", LAW=law,
-                 USES_ACCEL=law_id in USES_ACCELERATION, W=1, **extra)
+    step = _rebind(_lane_step_template, f"lane_step_law{law_id}_inner", LAW=law,
+                   USES_ACCEL=law_id in USES_ACCELERATION, W=1, **extra)
+    if not numba.config.DISABLE_JIT:
+        step = jit(step, cache=False, forceinline=True)
+    py = _rebind(_stage_sine_step_template, f"lane_step_law{law_id}", LANE_STEP=step)
     return py if numba.config.DISABLE_JIT else jit(py, cache=False)

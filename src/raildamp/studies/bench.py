@@ -41,10 +41,9 @@ def count_operations(law: str) -> dict:
     step = K.lane_step(spec.law_id, K.regions_of(packed))
     dt = 1e-3
     step(np.zeros(K.N_ROWS), 0, p, v.secondary_stiffness, v.primary_stiffness,
-         -1.0 / v.carbody_mass, 1.0 / v.bogie_mass, 0.5 * dt, dt, dt / 6.0, True, False, False,
-         p[0], p[1])
+         -1.0 / v.carbody_mass, 1.0 / v.bogie_mass, 0.5 * dt, dt, dt / 6.0, p[0], p[1])
     ir = step.inspect_llvm(step.signatures[0])
-    body = _function_body(ir, f"lane_step_law{spec.law_id}")
+    body = _function_body(ir, f"lane_step_law{spec.law_id}B")  # not the _inner one
     by_op = {op: len(re.findall(rf"= {op} ", body)) for op in _FLOPS}
     for op in _OTHER:
         key = op.split("@llvm.")[-1] if "@llvm." in op else op
