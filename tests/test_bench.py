@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numba
 import pytest
 
 from raildamp.cli import main
@@ -35,6 +36,7 @@ def test_workloads_have_the_sizes_of_the_issue():
     assert all(q.scenario_steps < w.scenario_steps for q, w in zip(quick, (w1, w2, w3)))
 
 
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts in the compiled kernel's IR")
 def test_operation_count_reads_the_compiled_lane_step():
     passive, sh, mixed = (count_operations(law) for law in ("passive", "sh", "new-sh-dv"))
     assert passive["divisions"] == 0
@@ -44,6 +46,7 @@ def test_operation_count_reads_the_compiled_lane_step():
     assert mixed["other"] > sh["other"]  # the region gains' comparisons and selects
 
 
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts in the compiled kernel's IR")
 def test_suite_runs_every_workload_against_both_baselines(capsys):
     import runner
 
@@ -78,6 +81,7 @@ def test_cli_finds_the_suite_and_refuses_a_checkout_without_it(tmp_path, monkeyp
     assert len(err) == 1 and "benchmarks/ not found" in err[0]
 
 
+@pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts in the compiled kernel's IR")
 def test_cli_bench_runs_the_suite(monkeypatch, capsys):
     # the real command line, on the miniature workloads
     monkeypatch.setattr(workloads, "workloads", lambda quick=False: workloads.tiny_workloads())

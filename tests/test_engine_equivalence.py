@@ -32,6 +32,11 @@ import raildamp as rd
 from raildamp.control import get_law, pack_parameters
 from raildamp.simulate import _kernel as K
 
+import numba
+
+#: Properties of the compiled kernels (overloads, disk cache, NRT allocations).
+compiled_only = pytest.mark.skipif(numba.config.DISABLE_JIT, reason="needs compiled kernels")
+
 FC, FCN = 1.74, 1.9
 PARAMS = rd.ParameterSet().replace(fc_hz=FC, fcn_hz=FCN)
 FREQUENCIES = (0.8, 1.74, 6.6, 14.6, 20.0)
@@ -227,6 +232,7 @@ def test_long_schedules_match_the_oracle():
 
 
 @pytest.mark.parametrize("law", ["new-sh", "new-dv", "new-sh-dv"])
+@compiled_only
 def test_few_region_kernels_equal_the_general_ones(law):
     # the same block through the 5-region and the 8-region variants: identical bits
     law_id = get_law(law).law_id
@@ -251,6 +257,7 @@ def test_few_region_kernels_equal_the_general_ones(law):
 
 # -- engine properties ---------------------------------------------------------------------
 
+@compiled_only
 def test_changing_values_does_not_recompile():
     law_id = get_law("new-sh-dv").law_id
     kernel = K.block_kernel(law_id)  # stage evaluation of a sine
@@ -270,6 +277,7 @@ def test_changing_values_does_not_recompile():
     assert (len(kernel.overloads), len(generic.overloads)) == before == (1, 1)
 
 
+@compiled_only
 def test_kernels_are_loaded_from_the_disk_cache_by_a_new_process():
     code = textwrap.dedent("""
         import raildamp as rd
@@ -285,6 +293,7 @@ def test_kernels_are_loaded_from_the_disk_cache_by_a_new_process():
     assert (hits, misses) == (1, 0), runs[1].stdout + runs[1].stderr
 
 
+@compiled_only
 def test_scratch_memory_does_not_grow_with_the_number_of_steps():
     # NRT allocation counts (NUMBA_NRT_STATS must be set before numba starts)
     code = textwrap.dedent("""
