@@ -125,6 +125,12 @@ class _Progress:
         self._description = description
         self._enabled = enabled
 
+    @property
+    def callback(self):
+        """``self`` when the bar is shown, else None: without a bar the engine runs the
+        batch in one piece (reporting progress splits it into chunks)."""
+        return self if self._enabled else None
+
     def __call__(self, done: int, total: int) -> None:
         if not self._enabled:
             return

@@ -84,7 +84,9 @@ def run(args: argparse.Namespace) -> int:
           f"{n_runs} sweeps ({len(settings.variants)} sensitivity readings) → {out}/",
           file=sys.stderr, flush=True)
     progress, on_stage = _stage_printer(sys.stderr)
-    repro = run_reproduction(params, settings, progress=progress, on_stage=on_stage)
+    # progress bars only on a terminal: reporting progress splits each batch into chunks
+    repro = run_reproduction(params, settings, on_stage=on_stage,
+                             progress=progress if sys.stderr.isatty() else None)
     write_report(repro, out, log_frequency=args.log_frequency, on_stage=on_stage)
     claims = repro.claims
     held = sum(c.holds for c in claims)

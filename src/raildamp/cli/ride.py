@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar("ride") as bar:
         result = run_ride(laws, speeds, track=track, params=params, seed=args.seed,
                           method=args.method, n_components=args.components,
-                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar, **sim)
+                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar.callback, **sim)
     figure = None
     if plot:
         from ..plotting.ride import plot_comfort_vs_speed

@@ -75,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
     sim = simulation_kwargs(args)
     t0 = time.perf_counter()
     with progress_bar("sweep") as bar:
-        sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude, progress=bar, **sim)
+        sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude,
+                          progress=bar.callback, **sim)
     for c in sweep.crossovers:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
