@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "write_table"]
 
 
 def _umask_mode() -> int:
@@ -56,3 +56,18 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+
+
+def write_table(path: str | os.PathLike, *, csv_text, json_text) -> None:
+    """Write a result as ``.csv`` or ``.json`` by the file's suffix, atomically.
+
+    ``csv_text`` and ``json_text`` are callables returning the text; only the one needed
+    runs. Any other suffix raises :class:`~raildamp.errors.ConfigError` before writing.
+    """
+    from .errors import ConfigError
+
+    suffix = os.path.splitext(str(path))[1].lower()
+    writers = {".csv": csv_text, ".json": json_text}
+    if suffix not in writers:
+        raise ConfigError(f"output file must end in .csv or .json, got {str(path)!r}")
+    atomic_write_text(path, writers[suffix]())

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Callable
 
 from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
 
 __all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
+           "add_frequency_options", "frequencies",
            "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
 
 
@@ -81,6 +81,33 @@ def resolve_parameters(args: argparse.Namespace) -> ParameterSet:
     changes = {field: getattr(args, field) for _, field, _, _ in _LAW_OPTIONS
                if getattr(args, field, None) is not None}
     return params.replace(**changes) if changes else params
+
+
+def add_frequency_options(parser: argparse.ArgumentParser, *, title: str = "frequencies",
+                          fmin: float = 0.1, count: int = 200):
+    """``--freqs`` or ``--fmin/--fmax/--count [--log]``; returns the group for more options."""
+    grid = parser.add_argument_group(title)
+    grid.add_argument("--freqs", type=number_list, default=None, metavar="F1,F2,...",
+                      help="explicit frequencies [Hz]")
+    grid.add_argument("--fmin", type=positive_number, default=fmin, help=f"[Hz] (default {fmin:g})")
+    grid.add_argument("--fmax", type=positive_number, default=20.0, help="[Hz] (default 20)")
+    grid.add_argument("--count", type=positive_int, default=count, help=f"(default {count})")
+    grid.add_argument("--log", action="store_true", help="log-spaced grid (default linear)")
+    return grid
+
+
+def frequencies(args: argparse.Namespace):
+    """The frequency grid [Hz] the options of :func:`add_frequency_options` describe."""
+    import numpy as np
+
+    from ..excitation import frequency_grid
+
+    if args.freqs is None:
+        return frequency_grid(args.fmin, args.fmax, args.count, log=args.log)
+    freqs = np.array(args.freqs)
+    if np.any(freqs <= 0):
+        raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
+    return freqs
 
 
 def add_simulation_options(parser: argparse.ArgumentParser, *, duration: float = 100.0) -> None:

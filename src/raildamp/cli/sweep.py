@@ -7,8 +7,8 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_parameter_options, add_simulation_options, number_list,
-                      positive_int, positive_number, progress_bar, resolve_parameters,
+from ._common import (add_frequency_options, add_parameter_options, add_simulation_options,
+                      frequencies, positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
@@ -29,13 +29,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--law", action="append", default=None, metavar="LAW",
                    help="law to run (repeatable), or 'all' for the paper's seven "
                         "(passive sh dv sh-dv new-sh new-dv new-sh-dv); see 'raildamp laws'")
-    grid = p.add_argument_group("frequencies")
-    grid.add_argument("--freqs", type=number_list, default=None, metavar="F1,F2,...",
-                      help="explicit frequencies [Hz]")
-    grid.add_argument("--fmin", type=positive_number, default=0.1, help="[Hz] (default 0.1)")
-    grid.add_argument("--fmax", type=positive_number, default=20.0, help="[Hz] (default 20)")
-    grid.add_argument("--count", type=positive_int, default=200, help="(default 200)")
-    grid.add_argument("--log", action="store_true", help="log-spaced grid (default linear)")
+    add_frequency_options(p)
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")
     add_simulation_options(p)
@@ -57,18 +51,10 @@ def expand_laws(names) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    import numpy as np
-
-    from ..excitation import frequency_grid
     from ..studies import run_sweep
 
     laws = expand_laws(args.law)
-    if args.freqs is not None:
-        freqs = np.array(args.freqs)
-        if np.any(freqs <= 0):
-            raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
-    else:
-        freqs = frequency_grid(args.fmin, args.fmax, args.count, log=args.log)
+    freqs = frequencies(args)
     if args.out and not args.out.lower().endswith((".csv", ".json")):
         raise ParameterError(f"--out must end in .csv or .json, got {args.out!r}")
     params = resolve_parameters(args)

@@ -6,8 +6,9 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_parameter_options, add_simulation_options, number, number_list,
-                      positive_int, positive_number, resolve_parameters, simulation_kwargs)
+from ._common import (add_frequency_options, add_parameter_options, add_simulation_options,
+                      frequencies, number, number_list, positive_int, positive_number,
+                      resolve_parameters, simulation_kwargs)
 
 HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
 DESCRIPTION = """\
@@ -75,13 +76,8 @@ def add_parser(subparsers) -> None:
                        help="bounds of a field in SI units (repeatable); defaults: csky "
                             "5e3:2e5, alpha 1:16, beta 1:4, thresholds 1e-4:0.5 m/s, "
                             "fc_hz/fcn_hz 0.5:10")
-    grid = p.add_argument_group("frequencies (transmissibility and acceleration objectives)")
-    grid.add_argument("--freqs", type=number_list, default=None, metavar="F1,F2,...",
-                      help="explicit frequencies [Hz]")
-    grid.add_argument("--fmin", type=positive_number, default=0.5, help="[Hz] (default 0.5)")
-    grid.add_argument("--fmax", type=positive_number, default=20.0, help="[Hz] (default 20)")
-    grid.add_argument("--count", type=positive_int, default=40, help="(default 40)")
-    grid.add_argument("--log", action="store_true", help="log-spaced grid (default linear)")
+    grid = add_frequency_options(
+        p, title="frequencies (transmissibility and acceleration objectives)", fmin=0.5, count=40)
     grid.add_argument("--amplitude", type=positive_number, default=0.005,
                       help="input amplitude [m] (default 0.005)")
     grid.add_argument("--weights", type=number_list, default=None, metavar="W1,W2,...",
@@ -113,20 +109,12 @@ def add_parser(subparsers) -> None:
 
 def build_config(args: argparse.Namespace):
     """The :class:`~raildamp.studies.tune.TuneConfig` of parsed arguments (validated)."""
-    import numpy as np
-
     from ..control import get_law
-    from ..excitation import frequency_grid
     from ..studies.objectives import make_objective, simulation_settings
     from ..studies.tune import TuneConfig, build_search_space
 
     law = get_law(args.law).name
-    if args.freqs is not None:
-        freqs = np.array(args.freqs)
-        if np.any(freqs <= 0):
-            raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
-    else:
-        freqs = frequency_grid(args.fmin, args.fmax, args.count, log=args.log)
+    freqs = frequencies(args)
     if args.seed < 0 or args.track_seed < 0:
         raise ParameterError("seeds must be non-negative integers")
     objective = make_objective(args.objective, frequency_hz=freqs, amplitude=args.amplitude,

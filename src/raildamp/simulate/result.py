@@ -228,16 +228,9 @@ class SimulationResult:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write ``.csv`` or ``.json`` atomically (temporary file, then rename)."""
-        from ..errors import ConfigError
-        from ..parameters.toml_io import atomic_write_text
+        from .._io import write_table
 
-        suffix = os.path.splitext(str(path))[1].lower()
-        if suffix == ".csv":
-            atomic_write_text(path, self.to_csv_text())
-        elif suffix == ".json":
-            atomic_write_text(path, self.to_json_text())
-        else:
-            raise ConfigError(f"output file must end in .csv or .json, got {str(path)!r}")
+        write_table(path, csv_text=self.to_csv_text, json_text=self.to_json_text)
 
 
 def _json_default(obj):

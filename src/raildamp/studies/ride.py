@@ -25,7 +25,6 @@ import dataclasses
 import io
 import json
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -33,7 +32,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..control import ControlLaw, get_law
-from ..errors import ConfigError, ParameterError
+from ..errors import ParameterError
 from ..excitation import SampledInput
 from ..excitation.spectra import TrackSpectrum, get_spectrum
 from ..excitation.track import TrackIrregularity, _uniform_step, synthesize_irregularity
@@ -414,15 +413,9 @@ class RideResult:
 
     def save(self, path) -> None:
         """Write ``.csv`` or ``.json`` atomically (temporary file, then rename)."""
-        from ..parameters.toml_io import atomic_write_text
+        from .._io import write_table
 
-        suffix = os.path.splitext(str(path))[1].lower()
-        if suffix == ".csv":
-            atomic_write_text(path, self.to_csv_text())
-        elif suffix == ".json":
-            atomic_write_text(path, self.to_json_text())
-        else:
-            raise ConfigError(f"output file must end in .csv or .json, got {str(path)!r}")
+        write_table(path, csv_text=self.to_csv_text, json_text=self.to_json_text)
 
     def winners(self, metric: str, *, baseline: str | None = "passive") -> list[dict]:
         """Per speed: the law with the lowest ``metric``, the runner-up and the margins.
