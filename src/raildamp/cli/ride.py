@@ -90,19 +90,15 @@ def run(args: argparse.Namespace) -> int:
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
     from .sweep import expand_laws
-    from .track import atomic_write_bytes, figure_bytes, plot_path, require_matplotlib
+    from .track import (atomic_write_bytes, check_wavelength_window, figure_bytes, plot_path,
+                        require_matplotlib)
 
     laws = expand_laws(args.law)
     speeds = np.asarray(args.speed_kmh, dtype=float)
     if np.any(speeds <= 0):
         raise ParameterError(f"--speed-kmh must be > 0, got {','.join(f'{v:g}' for v in speeds)}")
     lo, hi = args.wavelength_min, args.wavelength_max
-    if not (lo > 0 and hi > 0):
-        raise ParameterError(f"wavelengths must be > 0, got --wavelength-min {lo:g} "
-                             f"--wavelength-max {hi:g}")
-    if hi <= lo:
-        raise ParameterError(f"inverted wavelength window: --wavelength-min {lo:g} >= "
-                             f"--wavelength-max {hi:g}")
+    check_wavelength_window(lo, hi)
     if args.out and not args.out.lower().endswith((".csv", ".json")):
         raise ConfigError(f"--out must end in .csv or .json, got {args.out!r}")
     plot = plot_path(args.plot, args.out)

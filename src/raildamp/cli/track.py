@@ -81,6 +81,16 @@ def require_matplotlib() -> None:
         raise ConfigError("--plot needs matplotlib (pip install matplotlib)") from None
 
 
+def check_wavelength_window(lo: float, hi: float) -> None:
+    """Refuse a non-positive or inverted ``--wavelength-min/--wavelength-max`` window."""
+    if not (lo > 0 and hi > 0):
+        raise ParameterError(f"wavelengths must be > 0, got --wavelength-min {lo:g} "
+                             f"--wavelength-max {hi:g}")
+    if hi <= lo:
+        raise ParameterError(f"inverted wavelength window: --wavelength-min {lo:g} >= "
+                             f"--wavelength-max {hi:g}")
+
+
 def figure_bytes(fig, path: str) -> bytes:
     import io
     import os
@@ -122,12 +132,7 @@ def run(args: argparse.Namespace) -> int:
     if args.speed_kmh is not None and not args.speed_kmh > 0:
         raise ParameterError(f"--speed-kmh must be > 0, got {args.speed_kmh:g}")
     lo, hi = args.wavelength_min, args.wavelength_max
-    if not (lo > 0 and hi > 0):
-        raise ParameterError(f"wavelengths must be > 0, got --wavelength-min {lo:g} "
-                             f"--wavelength-max {hi:g}")
-    if hi <= lo:
-        raise ParameterError(f"inverted wavelength window: --wavelength-min {lo:g} >= "
-                             f"--wavelength-max {hi:g}")
+    check_wavelength_window(lo, hi)
     if args.out and not args.out.lower().endswith(".csv"):
         raise ConfigError(f"--out must end in .csv, got {args.out!r}")
     plot = plot_path(args.plot, args.out)

@@ -17,7 +17,8 @@ from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, did_you_mean
 from .sets import DamperLimits, LawParameters, ParameterSet, VehicleParameters
 
-__all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "atomic_write_text"]
+__all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "read_toml",
+           "atomic_write_text"]
 
 _SECTIONS = {"vehicle": VehicleParameters, "damper": DamperLimits, "control": LawParameters}
 
@@ -54,18 +55,23 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
     return dataclasses.replace(base, **kwargs)
 
 
-def load_parameters(path: str | os.PathLike) -> ParameterSet:
-    """Load a parameter TOML file; missing keys keep the paper's defaults."""
+def read_toml(path: str | os.PathLike, *, what: str) -> dict[str, Any]:
+    """Parse a TOML file; unreadable files and bad TOML raise :class:`ConfigError` naming
+    ``what`` kind of file it is."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
-        raise ConfigError(f"cannot read parameter file {str(path)!r}: {exc.strerror}") from None
+        raise ConfigError(f"cannot read {what} file {str(path)!r}: {exc.strerror}") from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
-    return parameters_from_dict(data)
+
+
+def load_parameters(path: str | os.PathLike) -> ParameterSet:
+    """Load a parameter TOML file; missing keys keep the paper's defaults."""
+    return parameters_from_dict(read_toml(path, what="parameter"))
 
 
 def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:

@@ -48,10 +48,9 @@ import json
 import math
 import os
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
@@ -177,15 +176,10 @@ class StudyResult:
 # -- reading a study file ------------------------------------------------------------------
 def load_study(path: str | os.PathLike) -> StudyConfig:
     """Read and resolve a study TOML file (unknown keys are errors with a hint)."""
+    from ..parameters.toml_io import read_toml
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"cannot read study file {str(path)!r}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, what="study")
     try:
         return study_from_dict(data, base_dir=path.parent, default_name=path.stem)
     except RaildampError as exc:
