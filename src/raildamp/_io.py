@@ -9,7 +9,8 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "write_table"]
+__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "json_default",
+           "write_table"]
 
 
 def _umask_mode() -> int:
@@ -71,3 +72,14 @@ def write_table(path: str | os.PathLike, *, csv_text, json_text) -> None:
     if suffix not in writers:
         raise ConfigError(f"output file must end in .csv or .json, got {str(path)!r}")
     atomic_write_text(path, writers[suffix]())
+
+
+def json_default(obj):
+    """``json.dumps(default=...)`` for numpy arrays and scalars (anything else: ``str``)."""
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return str(obj)

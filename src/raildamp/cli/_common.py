@@ -9,7 +9,7 @@ from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
 
 __all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
-           "add_frequency_options", "frequencies",
+           "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
            "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
 
 
@@ -108,6 +108,23 @@ def frequencies(args: argparse.Namespace):
     if np.any(freqs <= 0):
         raise ParameterError(f"frequencies must be positive, got {list(args.freqs)}")
     return freqs
+
+
+def add_law_option(parser, *, help_suffix: str = "") -> None:
+    """``--law`` (repeatable or comma-separated; ``all`` = the paper's seven)."""
+    parser.add_argument("--law", action="append", default=None, metavar="LAW",
+                        help="law to run (repeatable or comma-separated), or 'all' for the "
+                             "paper's seven (passive sh dv sh-dv new-sh new-dv new-sh-dv)"
+                             f"{help_suffix}; see 'raildamp laws'")
+
+
+def add_dask_options(group, *, workers: int = 2) -> None:
+    """``--dask local|tcp://host:port`` and ``--workers`` (for ``--dask local``)."""
+    group.add_argument("--dask", metavar="ADDRESS", default=None,
+                       help="'local' (LocalCluster of --workers processes) or a scheduler "
+                            "address tcp://host:port")
+    group.add_argument("--workers", type=positive_int, default=workers,
+                       help=f"workers of --dask local (default {workers})")
 
 
 def add_simulation_options(parser: argparse.ArgumentParser, *, duration: float = 100.0) -> None:

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_parameter_options, number, number_list, positive_int,
+from ._common import (add_law_option, add_parameter_options, number, number_list, positive_int,
                       positive_number, progress_bar, resolve_parameters, simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
@@ -29,9 +29,7 @@ _INDICES = ("rms_acceleration_m_s2", "wd_rms_m_s2", "sperling_wz", "en12299_late
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("ride", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--law", action="append", default=None, metavar="LAW",
-                   help="law to run (repeatable or comma-separated), or 'all' for the paper's "
-                        "seven (default); see 'raildamp laws'")
+    add_law_option(p, help_suffix=" (default all)")
     trk = p.add_argument_group("track")
     trk.add_argument("--track", default="german-low", metavar="NAME|FILE.csv",
                      help="spectrum (german-low, german-high, china-hsr, fra-1 ... fra-6; "

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import positive_int, progress_bar
+from ._common import add_dask_options, progress_bar
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -27,11 +27,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("config", metavar="CONFIG.toml", help="study file")
     p.add_argument("--out", metavar="DIR", default=None,
                    help="output folder (default study-NAME)")
-    p.add_argument("--dask", metavar="ADDRESS", default=None,
-                   help="'local' (LocalCluster of --workers processes) or a scheduler "
-                        "address tcp://host:port")
-    p.add_argument("--workers", type=positive_int, default=2,
-                   help="workers of --dask local (default 2)")
+    add_dask_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     p.set_defaults(run=run)
 

@@ -7,7 +7,7 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_frequency_options, add_parameter_options, add_simulation_options,
+from ._common import (add_frequency_options, add_law_option, add_parameter_options, add_simulation_options,
                       frequencies, positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
@@ -26,9 +26,7 @@ example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.c
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--law", action="append", default=None, metavar="LAW",
-                   help="law to run (repeatable), or 'all' for the paper's seven "
-                        "(passive sh dv sh-dv new-sh new-dv new-sh-dv); see 'raildamp laws'")
+    add_law_option(p)
     add_frequency_options(p)
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")

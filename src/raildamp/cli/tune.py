@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_frequency_options, add_parameter_options, add_simulation_options,
+from ._common import (add_dask_options, add_frequency_options, add_parameter_options, add_simulation_options,
                       frequencies, number, number_list, positive_int, positive_number,
                       resolve_parameters, simulation_kwargs)
 
@@ -98,11 +98,7 @@ def add_parser(subparsers) -> None:
                      help="output folder (default tune-LAW-OBJECTIVE)")
     opts.add_argument("--restart", action="store_true",
                      help="discard a checkpoint in --out instead of resuming it")
-    opts.add_argument("--dask", metavar="ADDRESS", default=None,
-                     help="'local' (LocalCluster of --workers processes) or a scheduler "
-                          "address tcp://host:port")
-    opts.add_argument("--workers", type=positive_int, default=2,
-                     help="workers of --dask local (default 2)")
+    add_dask_options(opts)
     opts.add_argument("--no-plot", action="store_true", help="skip convergence.png")
     p.set_defaults(run=run)
 

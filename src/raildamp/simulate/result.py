@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import json_default
 from . import _kernel as K
 
 __all__ = ["SimulationResult", "provenance"]
@@ -224,21 +225,13 @@ class SimulationResult:
     def to_json_text(self) -> str:
         doc = {"settings": self.settings, "provenance": self.provenance,
                "parameters": list(self.parameters), "rows": self.records()}
-        return json.dumps(doc, indent=1, default=_json_default, allow_nan=True)
+        return json.dumps(doc, indent=1, default=json_default, allow_nan=True)
 
     def save(self, path: str | os.PathLike) -> None:
         """Write ``.csv`` or ``.json`` atomically (temporary file, then rename)."""
         from .._io import write_table
 
         write_table(path, csv_text=self.to_csv_text, json_text=self.to_json_text)
-
-
-def _json_default(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return str(obj)
 
 
 def concat_rows(results: "list[SimulationResult]") -> SimulationResult:

@@ -32,6 +32,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..control import ControlLaw, get_law
+from .._io import json_default
 from ..errors import ParameterError
 from ..excitation import SampledInput
 from ..excitation.spectra import TrackSpectrum, get_spectrum
@@ -409,7 +410,7 @@ class RideResult:
                           "values": {law: self.cc_y_m_s2[i].tolist()
                                      for i, law in enumerate(self.laws)}},
         }
-        return json.dumps(doc, indent=1, default=_json_default, allow_nan=True)
+        return json.dumps(doc, indent=1, default=json_default, allow_nan=True)
 
     def save(self, path) -> None:
         """Write ``.csv`` or ``.json`` atomically (temporary file, then rename)."""
@@ -454,14 +455,6 @@ class RideResult:
                 vals = [f"{self.metrics[c][i, j]:.4g}" for c in columns]
                 lines.append(f"| {law} | {v:g} | " + " | ".join(vals) + " |")
         return "\n".join(lines)
-
-
-def _json_default(obj):
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return str(obj)
 
 
 # ----------------------------------------------------------------------------- study
