@@ -265,9 +265,7 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
     if "cold_s" in extra:
         lines.append(f"first run with an empty compile cache (raildamp sweep --law all --count "
                      f"200, compile + 100 s runs): {extra['cold_s']:.1f} s")
-    lines += ["", "targets:" if not quick else
-              "targets (--quick: the workloads are shortened, the W1 wall-time target applies "
-              "to the full run):"]
+    lines += ["", *targets_header(mach, quick)]
     measured = measured_targets(rows, extra)
     for name, (op, limit) in TARGETS.items():
         if name not in measured or (quick and name == "W1 warm wall time [s]"):
@@ -280,6 +278,26 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
                f"{limit / 1e6:.0f} M" if "steps/s" in name else f"{limit:,g}")
         lines.append(f"  {'met   ' if ok else 'MISSED'}  {name}: {shown} ({op} {lim})")
     return "\n".join(lines)
+
+
+REFERENCE_MACHINE = ("a 2-core AMD EPYC (Zen 4, AVX-512) virtual machine at 2.60 GHz, "
+                     "load average about 1 (docs/performance.md)")
+
+
+def targets_header(mach: dict, quick: bool) -> list[str]:
+    """The lines before the targets: where they were set, and this machine and its load."""
+    load = mach["load_average"]
+    busy = load[0] > 0.5 * mach["cores"]
+    lines = [f"targets (set on the reference machine, {REFERENCE_MACHINE}; they are for "
+             f"that machine, not for any):",
+             f"  this machine: {mach['cpu']}, {mach['cores']} cores, {mach['isa']}, "
+             f"{mach['threads']} threads, load average {' '.join(map(str, load))}"
+             + (f" (busy: another {load[0]:.1f} cores' worth of work competes, so a "
+                f"MISSED may be the load, not the engine)" if busy else "")]
+    if quick:
+        lines.append("  --quick: the workloads are shortened; the W1 wall-time target applies "
+                     "to the full run and is not shown")
+    return lines
 
 
 def measured_targets(rows: list[Row], extra: dict) -> dict:
@@ -302,8 +320,12 @@ def measured_targets(rows: list[Row], extra: dict) -> dict:
 
 
 def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = None,
-        suite=None, json_path: str | None = None, import_repeats: int = 5, out=print) -> dict:
-    """Run the suite and print the report; returns the results as a dictionary."""
+        suite=None, json_path: str | None = None, import_repeats: int = 5, out=print,
+        progress=None) -> dict:
+    """Run the suite and print the report; returns the results as a dictionary.
+
+    ``progress(done, total)`` is called after each step (a workload, the import timing,
+    the cold start)."""
     from raildamp.studies.bench import count_operations
 
     suite = W.workloads(quick=quick) if suite is None else suite
@@ -313,10 +335,17 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
     extra = {"clock_ghz": measured_clock_ghz()}
     laws = sorted({law for wl in suite for law in wl.laws})
     counts = {law: count_operations(law) for law in laws}
-    rows = [run_workload(wl, repeats=repeats, counts=counts) for wl in suite]
+    steps = len(suite) + 1 + bool(cold)
+    report_step = progress or (lambda done, total: None)
+    rows = []
+    for wl in suite:
+        rows.append(run_workload(wl, repeats=repeats, counts=counts))
+        report_step(len(rows), steps)
     extra["import_s"] = import_time(import_repeats)
+    report_step(len(rows) + 1, steps)
     if cold:
         extra["cold_s"] = cold_start()
+        report_step(steps, steps)
     text = report(rows, mach, extra, quick)
     out(text)
     result = {"machine": mach, "extra": extra, "counts": counts,

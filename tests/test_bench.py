@@ -57,7 +57,7 @@ def test_suite_runs_every_workload_against_both_baselines(capsys):
         assert f"{key}  " in text
     for phrase in ("ns/scenario-step", "numpy baseline", "solve_ivp baseline", "x faster",
                    "parallel efficiency", "roofline", "GFLOP/s", "of peak", "import raildamp",
-                   "targets:", "scaled"):
+                   "targets (set on the reference machine", "this machine:", "scaled"):
         assert phrase in text, phrase
     rows = {w["key"]: w for w in result["workloads"]}
     assert set(rows) == {"W1", "W2", "W3"}
@@ -66,6 +66,31 @@ def test_suite_runs_every_workload_against_both_baselines(capsys):
         assert row["flops_per_step"] > 0
     assert rows["W3"]["parallel_efficiency"] is None  # one scenario: one core
     assert "W1 speed-up over numpy" in result["targets"]
+
+
+def test_targets_say_where_they_were_set_and_how_loaded_this_machine_is():
+    import runner
+
+    mach = {"cpu": "Some CPU", "cores": 4, "isa": "AVX2", "threads": 4,
+            "load_average": [3.5, 2.0, 1.0]}
+    busy = "\n".join(runner.targets_header(mach, quick=True))
+    assert "set on the reference machine" in busy and "AMD EPYC" in busy
+    assert "this machine: Some CPU, 4 cores" in busy and "load average 3.5 2.0 1.0" in busy
+    assert "busy" in busy and "--quick" in busy
+    quiet = "\n".join(runner.targets_header({**mach, "load_average": [0.5, 0.5, 0.5]},
+                                             quick=False))
+    assert "busy" not in quiet and "--quick" not in quiet
+
+
+def test_bench_quick_help_matches_the_docs():
+    from pathlib import Path
+
+    from raildamp.cli import build_parser
+
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "performance.md").read_text()
+    assert "raildamp bench --quick    # shortened workloads, about 15 s" in docs
+    sub = build_parser()._subparsers._group_actions[0].choices["bench"]
+    assert "about 15 s" in sub.format_help()
 
 
 def test_cli_finds_the_suite_and_refuses_a_checkout_without_it(tmp_path, monkeypatch, capsys):

@@ -122,3 +122,32 @@ def test_cli_study(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "did you mean 'cmax'" in err
     assert not (tmp_path / "nothing").exists()
+
+
+def test_without_pyarrow_the_study_writes_csv_and_parquet_on_request_fails_first(
+        tmp_path, capsys, monkeypatch):
+    import builtins
+
+    from raildamp.studies import grid_study
+
+    real_import = builtins.__import__
+
+    def no_pyarrow(name, *args, **kwargs):
+        if name.split(".")[0] == "pyarrow":
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_pyarrow)
+    monkeypatch.setattr(grid_study, "_have_pyarrow", lambda: False)
+    study = tmp_path / "s.toml"
+    study.write_text('[study]\nname = "t"\nlaws = ["passive"]\n[frequencies]\nfreqs = [1.0]\n'
+                     '[simulation]\nduration = 1.0\n[vary]\ncmax = [40000.0, 50000.0]\n')
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out), "--no-plot"]) == 0
+    assert "out/results.csv\n" in capsys.readouterr().err
+    assert (out / "results.csv").is_file() and not (out / "results.parquet").exists()
+    assert main(["study", str(study), "--out", str(tmp_path / "pq"), "--parquet"]) == 2
+    assert capsys.readouterr().err == (
+        "raildamp study: error: --parquet needs pyarrow: pip install 'raildamp[parquet]' "
+        "(results.csv is written without it)\n")
+    assert not (tmp_path / "pq").exists()

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
+from ._progress import progress_bar
 
 __all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
            "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
@@ -154,46 +154,3 @@ def simulation_kwargs(args: argparse.Namespace) -> dict:
         raise ConfigError("--controller-period needs --evaluation sampled")
     return dict(duration=args.duration, dt=args.dt, evaluation=args.evaluation,
                 controller_period=period, settle=args.settle)
-
-
-def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":
-    """A tqdm bar on stderr when it is a terminal (or ``enabled``), else a no-op."""
-    if enabled is None:
-        enabled = sys.stderr.isatty()
-    return _Progress(description, enabled)
-
-
-class _Progress:
-    def __init__(self, description: str, enabled: bool):
-        self._bar = None
-        self._description = description
-        self._enabled = enabled
-
-    @property
-    def callback(self):
-        """``self`` when the bar is shown, else None: without a bar the engine runs the
-        batch in one piece (reporting progress splits it into chunks)."""
-        return self if self._enabled else None
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self._enabled:
-            return
-        if self._bar is None:
-            from tqdm import tqdm
-
-            self._bar = tqdm(total=total, desc=self._description, unit="scen", leave=False,
-                             file=sys.stderr)
-        self._bar.total = total
-        self._bar.n = done
-        self._bar.refresh()
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()

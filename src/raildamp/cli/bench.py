@@ -18,7 +18,9 @@ against the plain-numpy and solve_ivp baselines run in the same process (on a pa
 workload, scaled; the scaling is printed). Prints per workload: wall time, ns per
 scenario-step, the ratio to each baseline, the parallel efficiency (1 thread against all)
 and a roofline line; then import time, a first run with an empty compile cache, and the
-targets. Needs the source checkout (the suite lives in benchmarks/, next to src/).
+targets, with this machine and its load beside them: the targets were set on the reference
+machine of docs/performance.md (2-core AMD EPYC, Zen 4), and a slower or loaded machine
+misses them without anything being wrong. Needs the source checkout (the suite lives in benchmarks/, next to src/).
 
 example: raildamp bench --quick
 """
@@ -28,7 +30,8 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser("bench", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true",
-                   help="short versions of the workloads (about a minute in all)")
+                   help="short versions of the workloads (about 15 s in all on the reference "
+                        "machine; the full suite takes about 1½ minutes)")
     p.add_argument("--repeats", type=int, default=None, metavar="N",
                    help="engine repeats per workload, the median is reported "
                         "(default 5, or 3 with --quick)")
@@ -65,7 +68,10 @@ def load_runner():
 def run(args: argparse.Namespace) -> int:
     if args.repeats is not None and args.repeats < 1:
         raise ConfigError(f"--repeats must be a positive whole number, got {args.repeats}")
+    from ._progress import progress_bar
+
     runner = load_runner()
-    runner.run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
-               json_path=args.json)
+    with progress_bar("bench", unit="steps") as bar:
+        runner.run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
+                   json_path=args.json, progress=bar)
     return 0

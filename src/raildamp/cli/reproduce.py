@@ -44,22 +44,19 @@ def add_parser(subparsers) -> None:
     p.set_defaults(run=run)
 
 
-def _stage_printer(stream):
-    bars: dict[str, object] = {}
+def _stage_printer(stream, bar):
+    """``progress(stage, done, total)`` and ``on_stage(stage, seconds)`` over one bar."""
+    current = {"stage": None}
 
     def progress(stage: str, done: int, total: int) -> None:
-        bar = bars.get(stage)
-        if bar is None:
-            for other in bars.values():
-                other.close()
-            bars.clear()
-            bar = bars[stage] = progress_bar(f"  {stage}")
+        if stage != current["stage"]:
+            current["stage"] = stage
+            bar.set_stage(f"  {stage}")
         bar(done, total)
 
     def on_stage(stage: str, seconds: float) -> None:
-        bar = bars.pop(stage, None)
-        if bar is not None:
-            bar.close()
+        current["stage"] = None
+        bar.set_stage("reproduce", note=f"last finished: {stage}")
         print(f"  {stage:<26} {seconds:6.1f} s", file=stream, flush=True)
 
     return progress, on_stage
@@ -83,11 +80,13 @@ def run(args: argparse.Namespace) -> int:
           f"{len(settings.frequency_hz)} frequencies × {settings.duration:g} s, "
           f"{n_runs} sweeps ({len(settings.variants)} sensitivity readings) → {out}/",
           file=sys.stderr, flush=True)
-    progress, on_stage = _stage_printer(sys.stderr)
-    # progress bars only on a terminal: reporting progress splits each batch into chunks
-    repro = run_reproduction(params, settings, on_stage=on_stage,
-                             progress=progress if sys.stderr.isatty() else None)
-    write_report(repro, out, log_frequency=args.log_frequency, on_stage=on_stage)
+    with progress_bar("reproduce") as bar:
+        progress, on_stage = _stage_printer(sys.stderr, bar)
+        # bars only on a terminal: reporting progress splits each batch into chunks; off a
+        # terminal the bar prints a line every 10 s instead
+        repro = run_reproduction(params, settings, on_stage=on_stage,
+                                 progress=progress if bar.terminal else None)
+        write_report(repro, out, log_frequency=args.log_frequency, on_stage=on_stage)
     claims = repro.claims
     held = sum(c.holds for c in claims)
     width = max(len(c.statement) for c in claims)

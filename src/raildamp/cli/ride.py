@@ -107,10 +107,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--seed applies to a synthesized track, not to a CSV profile")
     params = resolve_parameters(args)
     sim = simulation_kwargs(args)
-    with progress_bar("ride") as bar:
+    with progress_bar("ride", unit="laws") as bar:
         result = run_ride(laws, speeds, track=track, params=params, seed=args.seed,
                           method=args.method, n_components=args.components,
-                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar.callback, **sim)
+                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar, **sim)
     figure = None
     if plot:
         from ..plotting.ride import plot_comfort_vs_speed

@@ -11,8 +11,9 @@ HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
 Run every combination of the variables in the study file's [vary] table (any vehicle,
 damper or control parameter, the input amplitude, or the law), each as a stepped-sine
-sweep over its frequency grid; write one tidy table (results.csv, results.parquet: one row
-per scenario, law and frequency), study.json (resolved study, crossovers, provenance) and
+sweep over its frequency grid; write one tidy table (results.csv, one row per scenario,
+law and frequency; also results.parquet when pyarrow is installed, or always with
+--parquet), study.json (resolved study, crossovers, provenance) and
 plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
 See examples/study_load.toml and docs/tuning.md.
 
@@ -29,6 +30,9 @@ def add_parser(subparsers) -> None:
                    help="output folder (default study-NAME)")
     add_dask_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    p.add_argument("--parquet", action="store_true",
+                   help="also write results.parquet, and fail now if pyarrow is missing "
+                        "(default: written when pyarrow is installed)")
     p.set_defaults(run=run)
 
 
@@ -38,16 +42,17 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_study(args.config)
     groups = config.groups()  # validates every combination before anything runs
-    _require_pyarrow()
+    if args.parquet:
+        _require_pyarrow()
     out = args.out or f"study-{config.name}"
     n_laws = len(config.law_values)
     print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
           f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
           f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
-            progress_bar("study") as bar:
+            progress_bar("study", unit="groups") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
-                           plot=not args.no_plot)
-    print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "
-          f"{out}/results.parquet", file=sys.stderr)
+                           plot=not args.no_plot, parquet=True if args.parquet else None)
+    files = f"{out}/results.csv" + (f", {out}/results.parquet" if result.parquet else "")
+    print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {files}", file=sys.stderr)
     return 0

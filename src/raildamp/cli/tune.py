@@ -8,7 +8,7 @@ import sys
 from ..errors import ConfigError, ParameterError
 from ._common import (add_dask_options, add_frequency_options, add_parameter_options, add_simulation_options,
                       frequencies, number, number_list, positive_int, positive_number,
-                      resolve_parameters, simulation_kwargs)
+                      progress_bar, resolve_parameters, simulation_kwargs)
 
 HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
 DESCRIPTION = """\
@@ -138,17 +138,15 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or f"tune-{config.law}-{config.objective.name}"
     if not args.restart:
         check_resumable(config, out)  # a different configuration: one-line error, now
-    bar = _BestBar(enabled=sys.stderr.isatty())
     print(f"tune {config.law} on {config.objective.name}: {config.space.dimension} variables "
           f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
           f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
           file=sys.stderr)
-    with open_executor(args.dask, workers=args.workers) as executor:
-        try:
-            result = run_tune(config, out, executor=executor, restart=args.restart,
-                              progress=bar, plot=not args.no_plot)
-        finally:
-            bar.close()
+    with open_executor(args.dask, workers=args.workers) as executor, \
+            progress_bar("tune", unit="eval") as bar:
+        result = run_tune(config, out, executor=executor, restart=args.restart,
+                          progress=lambda done, total, best: bar(done, total, best=best),
+                          plot=not args.no_plot)
     if result.resumed:
         print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
     print(f"{result.evaluations} evaluations in {result.generations} generations "
@@ -163,28 +161,3 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {name} = {text}")
     return 0
 
-
-class _BestBar:
-    """tqdm bar of evaluations with the best value so far (no-op off a terminal)."""
-
-    def __init__(self, *, enabled: bool):
-        self.enabled = enabled
-        self._bar = None
-
-    def __call__(self, done: int, total: int, best: float) -> None:
-        if not self.enabled:
-            return
-        if self._bar is None:
-            from tqdm import tqdm
-
-            self._bar = tqdm(total=total, desc="tune", unit="eval", file=sys.stderr,
-                             leave=False)
-        self._bar.total = max(total, done)
-        self._bar.n = done
-        self._bar.set_postfix(best=f"{best:.5g}", refresh=False)
-        self._bar.refresh()
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None

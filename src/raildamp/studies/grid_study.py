@@ -34,7 +34,7 @@ A variable is any field of the parameter set (vehicle, damper or control, e.g.
 :func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
 selector frequencies computed from their crossover under that group's parameters unless
 set), run here or as one task on a Dask worker. The table has one row per group, law and
-frequency (``results.csv`` and ``results.parquet``); ``plots/<variable>.png`` shows the
+frequency (``results.csv``, and ``results.parquet`` when pyarrow is installed); ``plots/<variable>.png`` shows the
 metric's band mean against each variable, the other variables held at their reference
 (base) value; ``plots/frequency.png`` the metric against frequency at the reference.
 """
@@ -163,6 +163,7 @@ class StudyResult:
     out_dir: Path | None
     wall_time_s: float
     crossovers: list[dict] = field(repr=False, default_factory=list)
+    parquet: bool = False  # results.parquet was written beside results.csv
 
     def column(self, name: str) -> list:
         return [r[name] for r in self.rows]
@@ -357,19 +358,25 @@ def run_group(item: tuple) -> dict:
 
 def run_study(config: StudyConfig, out_dir=None, *, executor=None,
               progress: Callable[[int, int], None] | None = None,
-              plot: bool = True) -> StudyResult:
+              plot: bool = True, parquet: bool | None = None) -> StudyResult:
     """Run every scenario of ``config``; write the table and plots to ``out_dir``.
 
     Parameters
     ----------
     config : StudyConfig
     out_dir : path, optional
-        Written: ``results.csv``, ``results.parquet`` (needs pyarrow), ``study.json`` and
-        ``plots/*.png``. ``None``: nothing is written.
+        Written: ``results.csv``, ``study.json``, ``plots/*.png`` and, see ``parquet``,
+        ``results.parquet``. ``None``: nothing is written.
     executor : LocalExecutor or DaskExecutor, optional
         Where the scenario groups run (default: here, one after the other).
     progress : callable, optional
         ``progress(groups_done, groups_total)``.
+    plot : bool
+        Write the plots (default True).
+    parquet : bool, optional
+        ``None`` (default): also write ``results.parquet`` when pyarrow is installed.
+        ``True``: write it, and raise :class:`~raildamp.errors.ConfigError` before running
+        anything if pyarrow is missing. ``False``: CSV only.
 
     Returns
     -------
@@ -379,8 +386,10 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
     from .distributed import LocalExecutor
 
     executor = executor or LocalExecutor()
-    if out_dir is not None:
+    if out_dir is not None and parquet:
         _require_pyarrow()
+    write_parquet = out_dir is not None and (parquet if parquet is not None
+                                             else _have_pyarrow())
     t0 = time.perf_counter()
     groups = config.groups()
     sim = config.simulation
@@ -418,25 +427,30 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
         crossovers.extend(part["crossovers"])
     result = StudyResult(config=config, rows=rows, columns=columns,
                          out_dir=None if out_dir is None else Path(out_dir),
-                         wall_time_s=time.perf_counter() - t0, crossovers=crossovers)
+                         wall_time_s=time.perf_counter() - t0, crossovers=crossovers,
+                         parquet=bool(write_parquet))
     if out_dir is not None:
         _write(result, executor, plot=plot)
     return result
 
 
+def _have_pyarrow() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("pyarrow") is not None
+
+
 def _require_pyarrow() -> None:
+    """Raise :class:`ConfigError` unless pyarrow (for ``results.parquet``) is importable."""
     try:
         import pyarrow  # noqa: F401
         import pyarrow.parquet  # noqa: F401
     except ImportError:
-        raise ConfigError("the study's Parquet table needs pyarrow: "
-                          "pip install 'raildamp[parquet]'") from None
+        raise ConfigError("--parquet needs pyarrow: pip install 'raildamp[parquet]' "
+                          "(results.csv is written without it)") from None
 
 
 def _write(result: StudyResult, executor, *, plot: bool) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
     from .._io import atomic_path, atomic_write_text
     from ..simulate.result import provenance
 
@@ -448,9 +462,13 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     for row in result.rows:
         writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in row.items()})
     atomic_write_text(out / "results.csv", buf.getvalue())
-    table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(table, tmp)
+    if result.parquet:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
+        with atomic_path(out / "results.parquet") as tmp:
+            pq.write_table(table, tmp)
     doc = {"study": result.config.describe(), "crossovers": result.crossovers,
            "rows": len(result.rows), "columns": list(result.columns),
            "executor": executor.describe(),
