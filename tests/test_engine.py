@@ -92,6 +92,22 @@ def test_user_law_equals_the_builtin_law_it_copies():
     assert mine.laws == ("my-sh",)
 
 
+def test_an_undecorated_user_law_is_refused_up_front():
+    def plain(d, vr, v_body, a_body, p):
+        return p[0]
+
+    import numba
+
+    if numba.config.DISABLE_JIT:
+        pytest.skip("without the JIT every function is accepted")
+    with pytest.raises(ParameterError, match=r"UserLaw 'mine': the law must be a "
+                       r"@numba\.njit function .*got the plain Python function 'plain'"):
+        rd.UserLaw("mine", plain)
+    with pytest.raises(ParameterError, match="must be a @numba.njit function"):
+        rd.UserLaw("mine", 3.0)
+    assert rd.UserLaw("ok", numba.njit(plain)).name == "ok"
+
+
 def test_user_law_example_runs_and_is_clipped():
     example = _load_example("user_law")
     r = rd.simulate(example.SOFT_SKYHOOK, rd.SteppedSine([1.5, 14.6]), duration=3.0,

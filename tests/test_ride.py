@@ -85,7 +85,7 @@ def test_track_cli_stdout_equals_file_and_is_seeded(tmp_path, capsys):
 
 def test_track_cli_other_component_and_list(capsys):
     code, out, _ = _cli(["track", "--spectrum", "china-hsr", "--component", "vertical",
-                         "--length", 100, "--seed", 1, "--method", "ifft"], capsys)
+                         "--length", 150, "--seed", 1, "--method", "ifft"], capsys)
     assert code == 0 and out.splitlines()[0] == "position_m,vertical_m"
     code, out, _ = _cli(["track", "--list"], capsys)
     assert code == 0
@@ -156,6 +156,21 @@ def test_ride_cli_measured_csv_track(tmp_path, capsys):
     assert code == 0, err
     assert len(_rows(out)) == 1
     assert "measured" in err
+    assert "seed" not in err  # a measured profile has none
+    assert "1 law × 1 speed × 20 s" in err
+
+
+def test_ride_stderr_names_passive_once_and_seeds_are_32_bit(tmp_path, capsys):
+    code, _, err = _cli(["ride", "--law", "passive,new-sh-dv", "--speed-kmh", "160,200",
+                         "--duration", 12, "--settle", 2, "--out", tmp_path / "r.csv"], capsys)
+    assert code == 0, err
+    winners = [line for line in err.splitlines() if ": best " in line]
+    assert len(winners) == 8  # 4 indices × 2 speeds
+    for line in winners:
+        assert line.count("below passive") <= 1, line
+    seed = int(err.split("seed ")[1].split(",")[0])  # drawn from fresh entropy
+    assert 0 <= seed < 2**32
+    assert "2 laws × 2 speeds × 12 s" in err
 
 
 # Each bad input: one line on stderr, exit 2, nothing written.
@@ -169,6 +184,8 @@ BAD = [
     (["track", "--spectrum", "german-low", "--plot"], "needs --out"),
     (["track", "--spectrum", "german-low", "--out", "x.txt"], "must end in .csv"),
     (["track"], "--spectrum NAME is required"),
+    (["track", "--spectrum", "german-low", "--length", 10],
+     "--length 10 m is shorter than the longest wavelength (--wavelength-max 120 m)"),
     (["ride", "--track", "german-lo"], "did you mean 'german-low'"),
     (["ride", "--speed-kmh", "160,0"], "must be > 0"),
     (["ride", "--speed-kmh", "-160"], "must be > 0"),

@@ -486,3 +486,24 @@ def test_csv_round_trip_any_values(tmp_path_factory, steps, values, start):
     back = read_irregularity_csv(path)
     np.testing.assert_array_equal(back.position_m, tr.position_m)
     np.testing.assert_array_equal(back.irregularity_m, tr.irregularity_m)
+
+
+def test_track_cli_short_length_needs_force_and_then_warns(tmp_path, capsys):
+    from raildamp.cli import main
+
+    out = tmp_path / "short.csv"
+    assert main(["track", "--spectrum", "german-low", "--length", "10", "--seed", "1",
+                 "--out", str(out)]) == 2
+    assert not out.exists()
+    capsys.readouterr()
+    assert main(["track", "--spectrum", "german-low", "--length", "10", "--seed", "1",
+                 "--out", str(out), "--force"]) == 0
+    err = capsys.readouterr().err
+    assert "warning (--force): 10 m is shorter than the longest wavelength 120 m" in err
+    assert out.is_file()
+    # the refusal is the right call: the short profile's r.m.s. misses much of the target
+    from raildamp.excitation import read_irregularity_csv, synthesize_irregularity
+
+    short = read_irregularity_csv(out)
+    full = synthesize_irregularity("german-low", length_m=5000, seed=1)
+    assert short.rms_m < 0.5 * full.target_rms_m

@@ -8,9 +8,14 @@ from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
 from ._progress import progress_bar
 
-__all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
+__all__ = ["plural", "number", "positive_number", "number_list", "positive_int", "add_parameter_options",
            "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
            "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
+
+
+def plural(count: int, word: str, many: str | None = None) -> str:
+    """``"1 speed"``, ``"3 speeds"`` (``many`` for irregular plurals, e.g. ``"frequencies"``)."""
+    return f"{count} {word if count == 1 else (many or word + 's')}"
 
 
 def number(text: str) -> float:

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ._common import add_parameter_options, progress_bar, resolve_parameters
+from ._common import add_parameter_options, plural, progress_bar, resolve_parameters
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -77,8 +77,9 @@ def run(args: argparse.Namespace) -> int:
     settings = quick_settings() if args.quick else paper_settings()
     n_runs = 1 + sum(v.needs_run for v in settings.variants)
     print(f"raildamp reproduce: {'quick look' if args.quick else 'full run'}, 7 laws × "
-          f"{len(settings.frequency_hz)} frequencies × {settings.duration:g} s, "
-          f"{n_runs} sweeps ({len(settings.variants)} sensitivity readings) → {out}/",
+          f"{plural(len(settings.frequency_hz), 'frequency', 'frequencies')} × "
+          f"{settings.duration:g} s, {plural(n_runs, 'sweep')} "
+          f"({plural(len(settings.variants), 'sensitivity reading')}) → {out}/",
           file=sys.stderr, flush=True)
     with progress_bar("reproduce") as bar:
         progress, on_stage = _stage_printer(sys.stderr, bar)

@@ -7,7 +7,8 @@ import sys
 
 from ..errors import ConfigError, ParameterError
 from ._common import (add_law_option, add_parameter_options, number, number_list, positive_int,
-                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
+                      plural, positive_number, progress_bar, resolve_parameters,
+                      simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
@@ -128,18 +129,20 @@ def run(args: argparse.Namespace) -> int:
     for key, info in result.selector_frequencies.items():
         print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
               file=sys.stderr)
-    print(f"track {t['track_spectrum'] or args.track} ({t['track_method']}, seed "
-          f"{t['track_seed']}, λ {lo:g}-{hi:g} m, rms {t['track_rms_m'] * 1e3:.3g} mm over "
-          f"{t['track_length_m']:.6g} m)", file=sys.stderr)
+    origin = (f"measured, band-limited to λ {lo:g}-{hi:g} m" if t["track_method"] == "measured" else
+              f"{t['track_method']}, seed {t['track_seed']}, λ {lo:g}-{hi:g} m")
+    print(f"track {t['track_spectrum'] or args.track} ({origin}, rms "
+          f"{t['track_rms_m'] * 1e3:.3g} mm over {t['track_length_m']:.6g} m)", file=sys.stderr)
     if len(laws) > 1:
         for metric in _INDICES:
             for w in result.winners(metric):
                 line = (f"{w['speed_kmh']:g} km/h {metric}: best {w['best']} "
                         f"{w['value']:.4g}, {w['margin_pct']:.1f}% below {w['runner_up']}")
-                if "vs_baseline_pct" in w and w["best"] != "passive":
-                    line += f", {w['vs_baseline_pct']:.1f}% below passive"
+                if ("vs_baseline_pct" in w and w["best"] != w["baseline"]
+                        and w["runner_up"] != w["baseline"]):
+                    line += f", {w['vs_baseline_pct']:.1f}% below {w['baseline']}"
                 print(line, file=sys.stderr)
     prov = result.provenance
-    print(f"{len(laws)} laws × {speeds.size} speeds × {args.duration:g} s: "
+    print(f"{plural(len(laws), 'law')} × {plural(speeds.size, 'speed')} × {args.duration:g} s: "
           f"{prov['wall_time_s']:.2f} s" + (f"; plot: {plot}" if plot else ""), file=sys.stderr)
     return 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, progress_bar
+from ._common import add_dask_options, plural, progress_bar
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -46,13 +46,14 @@ def run(args: argparse.Namespace) -> int:
         _require_pyarrow()
     out = args.out or f"study-{config.name}"
     n_laws = len(config.law_values)
-    print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
-          f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
+    print(f"study {config.name}: {plural(len(groups), 'scenario group')} × "
+          f"{plural(n_laws, 'law')} × {plural(len(config.frequency_hz), 'frequency', 'frequencies')}"
+          f" × {config.simulation['duration']:g} s "
           f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
             progress_bar("study", unit="groups") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot, parquet=True if args.parquet else None)
     files = f"{out}/results.csv" + (f", {out}/results.parquet" if result.parquet else "")
-    print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {files}", file=sys.stderr)
+    print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}", file=sys.stderr)
     return 0

@@ -8,15 +8,16 @@ import time
 
 from ..errors import ParameterError
 from ._common import (add_frequency_options, add_law_option, add_parameter_options, add_simulation_options,
-                      frequencies, positive_number, progress_bar, resolve_parameters,
+                      frequencies, plural, positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
 DESCRIPTION = """\
 Stepped-sine sweep: one run per frequency with yw = A·sin(2πft) from rest, metrics over the
-run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
+run (the protocol of Shiao & Huynh 2024, Sec. 3; see docs/readings.md). Without --law, the
+seven paper laws. Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
-(.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
+(.csv or .json); every column is in docs/outputs.md. Mixed laws without --fc/--fcn get them from the crossover of their
 component laws, reported on stderr.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
@@ -26,7 +27,7 @@ example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.c
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_law_option(p)
+    add_law_option(p, help_suffix=" (default: all, the seven paper laws)")
     add_frequency_options(p)
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")
@@ -65,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
-    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
+    print(f"{plural(len(laws), 'law')} × {plural(freqs.size, 'frequency', 'frequencies')} × "
+          f"{args.duration:g} s: "
           f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
     if args.out:
         sweep.save(args.out)

@@ -16,7 +16,9 @@ Synthesize a band-limited random irregularity profile from a one-sided spatial P
 cosines with random phases (default) or an inverse FFT, seeded. Writes CSV
 `position_m,alignment_m` (or `position_m,<component>_<unit>`) to --out or stdout, and
 prints a summary on stderr: r.m.s. against the band integral of the spectrum, and, with
---speed-kmh, the temporal band f = V/λ the profile produces at that speed.
+--speed-kmh, the temporal band f = V/λ the profile produces at that speed. A --length
+shorter than --wavelength-max is refused unless --force is given (the profile would miss
+the longest wavelengths, and with them most of the r.m.s.).
 --plot draws the Welch PSD of the profile over the target spectrum.
 
 spectra: german-low german-high china-hsr fra-1 fra-2 fra-3 fra-4 fra-5 fra-6
@@ -39,7 +41,12 @@ def add_parser(subparsers) -> None:
     p.add_argument("--speed-kmh", type=number, default=None, metavar="V",
                    help="vehicle speed [km/h] > 0: report (and plot) temporal frequencies")
     p.add_argument("--length", type=positive_number, default=1000.0,
-                   help="track length [m] (default 1000)")
+                   help="track length [m] (default 1000; at least --wavelength-max unless "
+                        "--force)")
+    p.add_argument("--force", action="store_true",
+                   help="accept a --length shorter than --wavelength-max (the profile then "
+                        "misses the longest wavelengths and its r.m.s. falls short of the "
+                        "spectrum's)")
     p.add_argument("--dx", type=positive_number, default=0.25,
                    help="sampling step [m] (default 0.25; at most wavelength-min/2)")
     p.add_argument("--wavelength-min", type=number, default=1.0, metavar="M",
@@ -133,6 +140,13 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--speed-kmh must be > 0, got {args.speed_kmh:g}")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
+    short = args.length < hi
+    if short and not args.force:
+        raise ParameterError(
+            f"--length {args.length:g} m is shorter than the longest wavelength "
+            f"(--wavelength-max {hi:g} m): the profile cannot hold it and its r.m.s. falls "
+            f"short of the spectrum's; give --length >= {hi:g}, a smaller --wavelength-max, "
+            f"or --force")
     if args.out and not args.out.lower().endswith(".csv"):
         raise ConfigError(f"--out must end in .csv, got {args.out!r}")
     plot = plot_path(args.plot, args.out)
@@ -154,6 +168,9 @@ def run(args: argparse.Namespace) -> int:
     if args.speed_kmh is not None:
         v = args.speed_kmh / 3.6
         parts.append(f"at {args.speed_kmh:g} km/h: f = V/λ from {v / hi:.4g} to {v / lo:.4g} Hz")
+    if short:
+        parts.append(f"warning (--force): {args.length:g} m is shorter than the longest "
+                     f"wavelength {hi:g} m; the r.m.s. above falls short of the spectrum's")
     valid = spectrum.valid_wavelength_m
     if valid and (lo < valid[0] * (1 - 1e-9) or hi > valid[1] * (1 + 1e-9)):
         parts.append(f"note: the source gives the spectrum for {valid[0]:g}-{valid[1]:g} m "

@@ -8,7 +8,7 @@ import sys
 from ..errors import ConfigError, ParameterError
 from ._common import (add_dask_options, add_frequency_options, add_parameter_options, add_simulation_options,
                       frequencies, number, number_list, positive_int, positive_number,
-                      progress_bar, resolve_parameters, simulation_kwargs)
+                      plural, progress_bar, resolve_parameters, simulation_kwargs)
 
 HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
 DESCRIPTION = """\
@@ -138,7 +138,8 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or f"tune-{config.law}-{config.objective.name}"
     if not args.restart:
         check_resumable(config, out)  # a different configuration: one-line error, now
-    print(f"tune {config.law} on {config.objective.name}: {config.space.dimension} variables "
+    print(f"tune {config.law} on {config.objective.name}: "
+          f"{plural(config.space.dimension, 'variable')} "
           f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
           f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
           file=sys.stderr)
@@ -149,7 +150,8 @@ def run(args: argparse.Namespace) -> int:
                           plot=not args.no_plot)
     if result.resumed:
         print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
-    print(f"{result.evaluations} evaluations in {result.generations} generations "
+    print(f"{plural(result.evaluations, 'evaluation')} in "
+          f"{plural(result.generations, 'generation')} "
           f"({result.stopped}), {result.wall_time_s:.1f} s in {out}", file=sys.stderr)
     unit = config.objective.unit
     print(f"objective_default = {result.objective_default:.6g} {unit}\n"

@@ -50,8 +50,13 @@ class UserLaw:
     references: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if not callable(self.kernel):
-            raise ParameterError("UserLaw.kernel must be a numba-compiled function")
+        if not _is_compiled(self.kernel):
+            what = (f"the plain Python function {self.kernel.__name__!r}"
+                    if callable(self.kernel) else f"{type(self.kernel).__name__} {self.kernel!r}")
+            raise ParameterError(
+                f"UserLaw {self.name!r}: the law must be a @numba.njit function "
+                f"c = law(d, vr, v_body, a_body, p), got {what}; decorate it with "
+                f"@numba.njit (see examples/user_law.py)")
         values = tuple(float(v) for v in self.parameters)
         if not all(np.isfinite(values)):
             raise ParameterError(f"UserLaw {self.name!r}: parameters must be finite")
@@ -67,3 +72,14 @@ class UserLaw:
     def pack(self, params: ParameterSet) -> np.ndarray:
         """``[cmin, cmax, *parameters]`` as float64."""
         return np.array([params.damper.cmin, params.damper.cmax, *self.parameters])
+
+
+def _is_compiled(kernel) -> bool:
+    """True for a numba-compiled function (any callable when ``NUMBA_DISABLE_JIT=1``, where
+    ``numba.njit`` returns the function itself)."""
+    import numba
+    from numba.extending import is_jitted
+
+    if numba.config.DISABLE_JIT:
+        return callable(kernel)
+    return is_jitted(kernel)

@@ -411,7 +411,8 @@ def _make_rng(seed, rng) -> tuple[np.random.Generator, int | None]:
             raise ParameterError("rng must be a numpy.random.Generator")
         return rng, None
     if seed is None:
-        seed = int(np.random.SeedSequence().entropy)
+        # 32 bits of OS entropy: short enough to type back, enough to replay a run
+        seed = int(np.random.SeedSequence().generate_state(1, np.uint32)[0])
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
     return np.random.default_rng(int(seed)), int(seed)
@@ -445,7 +446,7 @@ def synthesize_irregularity(
     method : {"cosines", "ifft"}
         See the module docstring.
     seed : int, optional
-        Seed of ``numpy.random.default_rng``; drawn from OS entropy (and recorded) if
+        Seed of ``numpy.random.default_rng``; drawn from OS entropy (32 bits, recorded) if
         neither ``seed`` nor ``rng`` is given.
     rng : numpy.random.Generator, optional
         Generator to draw from (then ``seed`` is recorded as None).
