@@ -42,8 +42,8 @@ def provenance(**extra: Any) -> dict[str, Any]:
 #: CSV columns in order (the ``sweep`` contract), then extras.
 CSV_COLUMNS = ("law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
                "rms_acceleration_m_s2", "transmissibility")
-EXTRA_COLUMNS = ("transmissibility_displacement_s2", "peak_displacement_m", "peak_velocity_m_s",
-                 "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m", "rms_force_n",
+EXTRA_COLUMNS = ("transmissibility_displacement_per_s2", "peak_displacement_m",
+                 "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m", "rms_force_n",
                  "energy_j", "share_cmin", "share_cmax")
 
 
@@ -111,14 +111,14 @@ class SimulationResult:
 
     @property
     def transmissibility(self) -> np.ndarray:
-        """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (spec §3 reading of Eq. 2)."""
+        """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (the default reading of Eq. 2, docs/readings.md)."""
         from ..metrics.transmissibility import acceleration_transmissibility
 
         return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
                                              self.raw[..., K.OUT_SUM_AW_SQ])
 
     @property
-    def transmissibility_displacement_s2(self) -> np.ndarray:
+    def transmissibility_displacement_per_s2(self) -> np.ndarray:
         """Literal Eq. 2 reading ``sqrt(Σ ÿ1² / Σ yw²)`` [s⁻²]."""
         from ..metrics.transmissibility import acceleration_transmissibility
 

@@ -85,7 +85,7 @@ class Curves:
             raise ParameterError(f"transmissibility must be 'acceleration' or 'displacement', "
                                  f"got {transmissibility!r}")
         h = (result.transmissibility if transmissibility == "acceleration"
-             else result.transmissibility_displacement_s2)
+             else result.transmissibility_displacement_per_s2)
 
         def rows(a):
             return {law: np.asarray(a[i], dtype=float) for i, law in enumerate(result.laws)}

@@ -63,7 +63,7 @@ __all__ = ["StudyVariable", "StudyConfig", "StudyResult", "load_study", "study_f
 
 #: Metric columns of the table, in order.
 METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
-           "transmissibility", "transmissibility_displacement_s2", "peak_displacement_m",
+           "transmissibility", "transmissibility_displacement_per_s2", "peak_displacement_m",
            "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m",
            "rms_force_n", "energy_j", "share_cmin", "share_cmax")
 

@@ -294,7 +294,7 @@ def _make_figures(repro: Reproduction, *, log_frequency: bool, data: _FigureData
             y = literal.curves.transmissibility[law]
             series_c.append((pf.law_label(law), law, "-", y))
             data.series("sensitivity", "c", pf.law_label(law), law, "frequency_hz", "Hz", f,
-                        "transmissibility_displacement_s2", "s⁻²", y)
+                        "transmissibility_displacement_per_s2", "s⁻²", y)
         panels.append({"ylabel": "$H$, literal Eq. 2 [s⁻²]", "series": series_c,
                        "title": "literal Eq. 2: √(∫ÿ1²/∫yw²), default reading otherwise",
                        "legend_loc": "lower right"})
