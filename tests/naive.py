@@ -15,7 +15,7 @@ with the wheel/rail input ``yw(t) = A*sin(2*pi*f*t)``. The state is
 the classical fixed-step fourth-order Runge-Kutta method. The dissipated damper
 energy ``E' = c*vr**2`` [J] is integrated as a fifth RK4 state.
 
-Control-law evaluation (spec section 3):
+Control-law evaluation (docs/readings.md):
 
 ``"stage"``
     The law is evaluated at each of the four RK4 stages from that stage's

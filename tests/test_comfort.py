@@ -1,4 +1,4 @@
-"""Ride comfort metrics (raildamp.metrics.comfort). Reference values: domain.md §2 and §6."""
+"""Ride comfort metrics (raildamp.metrics.comfort). Reference values: the standards of docs/ride-comfort.md (Sources)."""
 
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from raildamp.metrics.comfort import (
 )
 
 FREQS = [0.5, 1, 2, 4, 5, 6.3, 8, 16, 20]
-# domain.md §2.1 analog magnitudes (3 decimals)
+# ISO 2631-1 / ISO 8041 analog magnitudes (3 decimals; docs/ride-comfort.md)
 TABLE = {
     ("wd", "iso8041"): [0.853, 1.011, 0.890, 0.512, 0.409, 0.323, 0.253, 0.125, 0.100],
     ("wk", "iso8041"): [0.418, 0.482, 0.531, 0.967, 1.039, 1.054, 1.036, 0.769, 0.636],
@@ -213,7 +213,7 @@ def test_en12299_refuses_short_nonfinite_low_rate():
 
 # ------------------------------------------------------------------------- Sperling
 
-# domain.md §2.4: 100 cm/s² vertical tones, spectral vs discrete
+# Sperling: 100 cm/s² vertical tones, spectral vs discrete (docs/ride-comfort.md)
 SPERLING = {1.0: (3.212, 3.188), 2.0: (3.433, 3.417), 5.0: (3.741, 3.744),
             10.0: (3.220, 3.255)}
 

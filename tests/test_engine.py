@@ -118,7 +118,7 @@ def test_user_law_example_runs_and_is_clipped():
 
 
 def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
-    # spec §6 / peers §5.2: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089 between
+    # docs/readings.md, Known sensitivities: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089 between
     # 0.062 at 6.4 Hz and 0.056 at 6.8 Hz); it stays at dt/2, so it is not numerical.
     freqs = [6.3, 6.6, 6.9]
     h = {dt: rd.simulate("dv", rd.SteppedSine(freqs), duration=100.0, dt=dt).transmissibility[0]
@@ -130,7 +130,8 @@ def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
     assert passive[1] < passive[0]  # no such peak in the linear system
 
 
-# peers.md §5.2 (independent check simulation, same readings; α2 = 2 there, 3 here)
+# regression values from an independent simulation of the same model and readings (fc = fcn
+# = 1.74 Hz, α2 = 2 there, 3 here); they agree with raildamp to the digits shown
 REGRESSION = {  # law: (H(6.6 Hz), H(14.6 Hz), RMS ẏ1 @ 14.6 Hz [m/s], RMS ÿ1 @ 14.6 Hz)
     "passive": (0.0960, 0.220, 0.0713, 6.54),
     "sh": (0.0712, 0.595, 0.1929, 17.70),
@@ -197,7 +198,7 @@ def test_sampled_evaluation_holds_the_coefficient(paper_params):
 def test_settle_and_window():
     whole = rd.simulate("passive", rd.SteppedSine([0.1]), duration=100.0)
     steady = rd.simulate("passive", rd.SteppedSine([0.1]), duration=100.0, settle=80.0)
-    # spec §6: the start-up transient lifts H at 0.1 Hz to ~1.5 over the whole window
+    # docs/readings.md: the start-up transient lifts H at 0.1 Hz to ~1.5 over the whole window
     assert 1.4 < whole.transmissibility[0, 0] < 1.65
     assert steady.transmissibility[0, 0] == pytest.approx(1.004, abs=0.01)
     assert steady.raw[0, 0, 14] == 20000  # samples after 80 s

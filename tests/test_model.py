@@ -19,7 +19,7 @@ def test_uncoupled_natural_frequencies_eq3():
 
 
 def test_coupled_modes_explain_the_papers_14_6_hz():
-    # peers.md §5.1: coupled eigenfrequencies 1.521 and 14.569 Hz
+    # coupled eigenfrequencies of Table 1: 1.521 and 14.569 Hz (`raildamp info`)
     modes = QuarterLateralModel().undamped_modes()
     assert [round(m.frequency_hz, 3) for m in modes] == [1.521, 14.569]
     # first mode is carbody-dominated, second bogie-dominated

@@ -95,13 +95,13 @@ def test_claim_1_natural_frequencies(quick_claims):
 
 
 def test_directions_on_the_coarse_grid(quick_claims):
-    # claims 2, 4 and 5 (directions) and the signs of 3, 5 and 6 (spec §4)
+    # claims 2, 4 and 5 (directions) and the signs of 3, 5 and 6 (docs/reproduction.md)
     for cid in ("2a", "2b", "4a", "4b", "4d", "4e", "5a", "3a", "3b", "5c", "5d", "6a",
                 "6b", "6c"):
         assert quick_claims[cid]["holds"], quick_claims[cid]
     for cid in ("3a", "3b", "5c", "5d", "6b", "6c", "6d"):
         assert quick_claims[cid]["ours"] < 0  # a reduction, as the paper's
-    # a finding, not a wish: DV's 6.6 Hz anomaly stays below passive in H (spec §6)
+    # a finding, not a wish: DV's 6.6 Hz anomaly stays below passive in H (docs/readings.md)
     assert quick_claims["4c"]["ours"] < 1 and not quick_claims["4c"]["holds"]
 
 
@@ -185,7 +185,7 @@ def test_variants_rerun_the_study():
 
 def test_percentages_at_14_6_hz_with_the_paper_protocol():
     """100 s runs at the claims' frequencies, fc/fcn as the full grid finds them: the values
-    of the independent check simulation (peers §5.3) within a point."""
+    of docs/reproduction.md, "Checks behind the explanations", within a point."""
     params = ParameterSet().replace(fc_hz=1.766, fcn_hz=1.734)
     laws = ("passive", "sh", "dv", "sh-dv", "new-sh", "new-dv", "new-sh-dv")
     res = simulate(laws, SteppedSine([6.2, 6.6, 7.0, 14.6]), params=params, duration=100.0)
@@ -199,7 +199,7 @@ def test_percentages_at_14_6_hz_with_the_paper_protocol():
     assert got["5d"].ours == pytest.approx(-24.8, abs=1.0)
     assert got["6b"].ours == pytest.approx(-50.7, abs=1.0)
     assert got["6c"].ours == pytest.approx(-44.6, abs=1.0)
-    assert got["6d"].ours == pytest.approx(got["6c"].ours, rel=1e-9)  # spec §6
+    assert got["6d"].ours == pytest.approx(got["6c"].ours, rel=1e-9)  # docs/readings.md
     assert got["2b"].ours == pytest.approx(0.595 / 0.220, rel=0.02)
     assert got["5a"].holds and got["4e"].holds
     assert all(got[k].differs for k in ("3a", "3b", "6d"))

@@ -1,6 +1,6 @@
 """Ride study on a random track: ``raildamp track``, ``raildamp ride``, random-input H1.
 
-Reference values: domain.md §1-2 and §6; conventions: docs/ride-comfort.md.
+Reference values and conventions: docs/ride-comfort.md.
 """
 
 from __future__ import annotations

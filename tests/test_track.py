@@ -1,6 +1,6 @@
 """Track irregularity spectra and synthesis (raildamp.excitation.spectra / .track).
 
-Reference values: domain.md §1 and §6.
+Reference values: docs/ride-comfort.md (Track irregularity, Sources).
 """
 
 from __future__ import annotations
@@ -468,7 +468,7 @@ def test_cosine_rms_equals_amplitude_sum_for_any_seed(seed, n, name):
     assert tr.target_rms_m == pytest.approx(math.sqrt(np.sum(a**2) / 2), rel=1e-13)
     assert tr.target_rms_m**2 == pytest.approx(np.sum(spec.psd(tr.wavenumbers_rad_m)) * d_om,
                                                rel=1e-12)
-    # stratified jitter: within 0.2 % of the band integral (domain.md §6)
+    # stratified jitter: within 0.2 % of the band integral (docs/ride-comfort.md)
     exact = spec.rms(wavelength_min_m=1.0, wavelength_max_m=120.0)
     assert tr.target_rms_m == pytest.approx(exact, rel=2e-3)
 

@@ -10,7 +10,8 @@ from ._common import add_parameter_options, plural, progress_bar, resolve_parame
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
-Runs the paper's protocol (spec §3) for its seven laws on the paper's grid (0.1–20 Hz, 200
+Runs the paper's protocol (its Sec. 2.2; the readings raildamp takes where the paper is
+silent are in docs/readings.md) for its seven laws on the paper's grid (0.1–20 Hz, 200
 frequencies, 100 s each at 1 ms), computes fc (SH vs DV) and fcn (new SH vs new DV) from the
 crossovers of the transmissibility curves, evaluates every claim of the paper against ours,
 repeats the study under four other readings (sampled evaluation, the first half of every run
@@ -18,7 +19,9 @@ discarded, dt halved, the literal Eq. 2), and writes into DIR:
 
   report.html   one self-contained file (figures embedded), readable offline
   report.md     the same in markdown, with figures/ beside it
-  claims.json   the claims: id, statement, paper, ours, unit, holds (+ difference, rule, ...)
+  claims.json   the claims: id, statement, paper, ours, unit, holds (+ difference,
+                sign_only, rule, ...); "holds (sign only)": the sign of a percentage
+                matches the paper's, its size is more than 10 points off
   sensitivity.json, results.csv (every figure's data), sweeps/*.csv, provenance.json
   figures/      the paper's Figs. 2–9, the damping coefficient at 14.6 Hz, sensitivity (PNG, SVG)
 
@@ -93,8 +96,11 @@ def run(args: argparse.Namespace) -> int:
     width = max(len(c.statement) for c in claims)
     for c in claims:
         print(f"{c.id:<3} {c.statement:<{width}}  paper {paper_text(c):>16}  ours "
-              f"{ours_text(c):>16}  {'holds' if c.holds else 'DOES NOT HOLD'}")
+              f"{ours_text(c):>16}  "
+              f"{('holds (sign only)' if c.sign_only else 'holds') if c.holds else 'DOES NOT HOLD'}")
     fc, fcn = repro.params.control.fc_hz, repro.params.control.fcn_hz
-    print(f"{held} of {len(claims)} claims hold (fc = {fc:.3f} Hz, fcn = {fcn:.3f} Hz); report: "
+    sign_only = sum(c.sign_only for c in claims)
+    print(f"{held} of {len(claims)} claims hold"
+          + (f" ({sign_only} by sign only)" if sign_only else "") + f" (fc = {fc:.3f} Hz, fcn = {fcn:.3f} Hz); report: "
           f"{out / 'report.html'} ({time.perf_counter() - t0:.1f} s)")
     return 0

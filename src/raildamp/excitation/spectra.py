@@ -18,7 +18,8 @@ Source tables use other conventions; the conversion into the common one is done 
 ``psd_native`` evaluates a spectrum in its source units and abscissa (``native_abscissa``,
 ``native_unit``) so that source tables can be checked digit by digit.
 
-Reference values and the unit traps are in the project notes (``domain.md`` §1).
+The sources, constants and unit traps are in docs/ride-comfort.md ("Track irregularity",
+"Sources").
 """
 
 from __future__ import annotations
@@ -271,7 +272,7 @@ class PowerLawSpectrum(TrackSpectrum):
 
 _GERMAN_SOURCE = (
     "ORE/ERRI B176 German track spectrum (DB data), {level} interference; Ω in rad/m, "
-    "one-sided; constants as tabulated in raildamp domain.md §1.1; "
+    "one-sided; constants as tabulated in raildamp's docs/ride-comfort.md (Sources); "
 )
 _GERMAN_FORMS = {
     "alignment": "S_a = A_a Ω_c²/[(Ω²+Ω_r²)(Ω²+Ω_c²)] m²/(rad/m)",

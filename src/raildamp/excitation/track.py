@@ -8,11 +8,11 @@ Conventions
   :mod:`raildamp.excitation.spectra`), so Var[η] = ∫ S(Ω) dΩ over the band.
 * At constant speed V [m/s] the time signal is η(V·t); variance is conserved and a
   wavenumber n = Ω/2π [1/m] maps to the temporal frequency f = V·n [Hz],
-  S_t(f) = S(n)/V (domain.md §1.4).
+  S_t(f) = S(n)/V (docs/ride-comfort.md, "At speed").
 
 Methods
 -------
-``"cosines"`` (Shinozuka-type random-phase sum, domain.md §1.4)::
+``"cosines"`` (Shinozuka-type random-phase sum, docs/ride-comfort.md, "Synthesis")::
 
     η(x) = Σ_k a_k cos(Ω_k x + φ_k),  a_k = sqrt(2 S(Ω_k) ΔΩ),  φ_k ~ U[0, 2π)
 
@@ -294,7 +294,7 @@ class TrackIrregularity:
         Notes
         -----
         Variance is conserved; a wavenumber n maps to f = V·n and S_t(f) = S(n)/V
-        (domain.md §1.4).
+        (docs/ride-comfort.md, "At speed").
         """
         v = float(speed_m_s)
         if not (math.isfinite(v) and v > 0.0):
@@ -462,7 +462,7 @@ def synthesize_irregularity(
     Cosine sum: a_k = sqrt(2 S(Ω_k) ΔΩ), Var = Σ a_k²/2 ≈ ∫ S dΩ (one-sided S);
     draws: bin jitter U[0, 1) (N values), then phases U[0, 2π) (N values).
     IFFT: X_m = (N/2)·a_m·e^{jφ_m}, η = irfft(X, N), i.e. |X_m| = sqrt(S₂(n) N/dx) with the
-    two-sided S₂(n) = S(n)/2 of domain.md §1.4.
+    two-sided S₂(n) = S(n)/2 (docs/ride-comfort.md, "Synthesis").
     """
     if isinstance(spectrum, str):
         spectrum = get_spectrum(spectrum)

@@ -3,7 +3,8 @@
 Units: accelerations in m/s² (Sperling converts to cm/s² internally), frequencies in Hz.
 PSDs are one-sided (``scipy.signal.welch`` default).
 
-Weightings (ISO 2631-1:1997 Annex A, ISO 8041 table; domain.md §2.1), s = j2πf, ω_i = 2πf_i,
+Weightings (ISO 2631-1:1997 Annex A, constants of ISO 8041; docs/ride-comfort.md, Sources),
+s = j2πf, ω_i = 2πf_i,
 Q₁ = Q₂ = 1/√2::
 
     H_h = s²/(s² + ω₁s/Q₁ + ω₁²)                  band-limiting high-pass
@@ -110,7 +111,7 @@ _DESIGNS = ("matched", "bilinear")
 def weighting_parameters(name: str, *, wb_variant: str = "iso8041") -> WeightingParameters:
     """Parameters of weighting ``name`` (``"wd"``, ``"wk"``, ``"wb"``, ... ; case-free).
 
-    ``wb_variant`` (``"iso8041"`` or ``"en12299_impl"``, domain.md §2.2) selects the W_b
+    ``wb_variant`` (``"iso8041"`` or ``"en12299_impl"``, docs/ride-comfort.md, "W_b ambiguity") selects the W_b
     set; it is validated for every weighting and only used for ``"wb"``.
     """
     if wb_variant not in _WB:
@@ -330,7 +331,7 @@ class EN12299LateralResult:
 
 def en12299_lateral(acceleration_m_s2, fs_hz: float, *, window_s: float = 5.0,
                     overlap: float = 0.0, discard_s: float = 0.0) -> EN12299LateralResult:
-    """Cc_y, a_YP95 and the lateral-only N_MV term of EN 12299 (domain.md §2.3).
+    """Cc_y, a_YP95 and the lateral-only N_MV term of EN 12299:2009 (docs/ride-comfort.md, "EN 12299, lateral").
 
     Parameters
     ----------
@@ -398,7 +399,7 @@ def sperling_b(frequency_hz, *, direction: str):
     """Sperling weighting B(f): B_v (vertical), B_h = 1.25·B_v (lateral).
 
     B_v = 0.588·sqrt[(1.911 f² + (0.25 f²)²) / ((1 − 0.277 f²)² + (1.563 f − 0.0368 f³)²)],
-    with 0.277 (not 0.2777) as in tobias-bettinger/comfpy ``filters.py`` (domain.md §2.4).
+    with 0.277 (not 0.2777) as in tobias-bettinger/comfpy ``filters.py`` (docs/ride-comfort.md, Sources).
     """
     _check_direction(direction)
     f = np.asarray(frequency_hz, dtype=float)
@@ -410,7 +411,7 @@ def sperling_b(frequency_hz, *, direction: str):
 
 def sperling_wz(acceleration_m_s2, fs_hz: float, *, direction: str = "lateral",
                 band_hz: tuple[float, float] = (0.5, 30.0), nperseg: int | None = None) -> float:
-    """Sperling ride index W_z by the spectral method (domain.md §2.4).
+    """Sperling ride index W_z by the spectral method (docs/ride-comfort.md, "Sperling W_z").
 
     W_z = [∫ 2·G_a(f)·B²(f) df]^(1/6.67) over ``band_hz``, G_a the one-sided Welch PSD
     (Hann, ``nperseg`` default 10 s or the whole record) of the acceleration in cm/s²,
@@ -443,7 +444,8 @@ def sperling_wz_tone(peak_acc_cm_s2, frequency_hz, *, direction: str):
 
     A peak acceleration [cm/s²], f [Hz] >= 0.5. Vertical F = 0.325 f² (< 5.9 Hz),
     400/f² (5.9-20 Hz), 1 (>= 20 Hz); lateral F = 0.8 f² (< 5.4 Hz), 650/f² (5.4-26 Hz),
-    1 (>= 26 Hz) (domain.md §2.4; GB 5599 form, literature, unverified).
+    1 (>= 26 Hz) (GB 5599 form, from the literature, unverified; docs/ride-comfort.md,
+    Sources).
     """
     _check_direction(direction)
     amp = np.asarray(peak_acc_cm_s2, dtype=float)

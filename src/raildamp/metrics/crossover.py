@@ -39,7 +39,7 @@ def crossover_frequency(frequency_hz, curve_a, curve_b, *, above_hz: float) -> f
     """First crossing of two curves strictly above ``above_hz`` [Hz], interpolated.
 
     This is how raildamp fixes the paper's ``fc`` (SH vs DV) and ``fcn`` (new SH vs new DV):
-    the first crossing above the carbody resonance (spec §3).
+    the first crossing above the carbody resonance (docs/readings.md).
 
     Raises
     ------

@@ -10,7 +10,7 @@ __all__ = ["acceleration_transmissibility", "percentage_change"]
 def acceleration_transmissibility(sum_output_sq, sum_input_sq) -> np.ndarray:
     """``H = sqrt(Σ ÿ1² / Σ u²)`` over the same samples.
 
-    With ``u = ÿw`` (the spec's reading of Eq. 2) ``H`` is dimensionless and equals
+    With ``u = ÿw`` (raildamp's default reading of Eq. 2, docs/readings.md) ``H`` is dimensionless and equals
     ``RMS(ÿ1)/RMS(ÿw)``; with ``u = yw`` (the literal reading) it is in s⁻². Zero input
     gives NaN.
     """

@@ -2,6 +2,7 @@
 
 from .sets import (
     MAX_REGIONS as MAX_REGIONS,
+    PARAMETER_UNITS as PARAMETER_UNITS,
     DamperLimits as DamperLimits,
     LawParameters as LawParameters,
     ParameterSet as ParameterSet,

@@ -16,6 +16,7 @@ from typing import Any
 from ..errors import ParameterError
 
 __all__ = [
+    "PARAMETER_UNITS",
     "VehicleParameters",
     "DamperLimits",
     "LawParameters",
@@ -23,6 +24,15 @@ __all__ = [
     "shiao_huynh_2024",
     "MAX_REGIONS",
 ]
+
+#: SI unit of every parameter field, for labels and tables ("-": dimensionless).
+PARAMETER_UNITS = {
+    "carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m",
+    "secondary_damping": "N·s/m", "primary_stiffness": "N/m", "cmin": "N·s/m",
+    "cmax": "N·s/m", "csky": "N·s/m", "alpha": "-", "alpha_thresholds_m_s": "m/s",
+    "beta": "-", "beta_thresholds_m_s": "m/s", "fc_hz": "Hz", "fcn_hz": "Hz",
+    "cgnd": "N·s/m", "hybrid_weight": "-", "fsa_hz": "Hz",
+}
 
 #: Largest number of velocity regions a scheduled law (new SH, new DV) may have.
 MAX_REGIONS = 8
@@ -203,7 +213,7 @@ class ParameterSet:
     vehicle: VehicleParameters = field(default_factory=VehicleParameters)
     damper: DamperLimits = field(default_factory=DamperLimits)
     control: LawParameters = field(default_factory=LawParameters)
-    source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; spec readings"
+    source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; raildamp readings"
 
     def __post_init__(self) -> None:
         for name, cls in (("vehicle", VehicleParameters), ("damper", DamperLimits),
@@ -253,7 +263,8 @@ class ParameterSet:
 
 
 def shiao_huynh_2024() -> ParameterSet:
-    """The paper's parameter set (Table 1) with the spec's readings of α, β and thresholds.
+    """The paper's parameter set (Table 1) with raildamp's readings of α, β and the
+    thresholds (docs/readings.md).
 
     References
     ----------

@@ -224,7 +224,7 @@ def regions_figure(frequency_hz, passive_velocity_m_s, thresholds_m_s: Sequence[
         bx.set_xlabel("carbody speed $|\\dot{y}_1|$ [m/s] (linear below "
                       f"{thr[0]:g} m/s, log above)")
         bx.set_ylabel(f"coefficient {symbol} [-]")
-        bx.set_title(f"(b) {symbol} of {law_label(law)} by carbody speed (spec §3 reading)",
+        bx.set_title(f"(b) {symbol} of {law_label(law)} by carbody speed (raildamp's reading)",
                      loc="left", fontsize=9)
     return fig, axes[:, 0]
 
@@ -232,12 +232,14 @@ def regions_figure(frequency_hz, passive_velocity_m_s, thresholds_m_s: Sequence[
 def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
                            frequency_hz: float, cmin: float, cmax: float,
                            notes: Mapping[str, str] | None = None):
-    """Damping coefficient, relative velocity and carbody acceleration over a few periods.
+    """Damping coefficient, relative velocity, stroke and carbody acceleration over a few
+    periods.
 
     Parameters
     ----------
     histories : mapping of law name to signals
-        Each with ``time_s``, ``c_n_s_m``, ``vr_m_s``, ``a1_m_s2`` (same time base).
+        Each with ``time_s``, ``c_n_s_m``, ``vr_m_s``, ``a1_m_s2`` and optionally
+        ``stroke_m`` (suspension stroke y1 − y2, drawn in mm; same time base).
     frequency_hz : float
         Excitation frequency of the run [Hz] (for the title).
     cmin, cmax : float
@@ -247,11 +249,13 @@ def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
 
     Returns
     -------
-    fig, axes : Figure, ndarray of three Axes
+    fig, axes : Figure, ndarray of three Axes (four with ``stroke_m``)
     """
+    with_stroke = all("stroke_m" in h for h in histories.values())
+    rows = 4 if with_stroke else 3
     with _rc():
-        fig, axes = _figure(6.4, 6.8, 3, 1, sharex=True, right=0.5,
-                            top=0.35 + 0.18 * (len(notes or {}) + 1))
+        fig, axes = _figure(6.4, 6.8 + (1.6 if with_stroke else 0.0), rows, 1, sharex=True,
+                            right=0.5, top=0.35 + 0.18 * (len(notes or {}) + 1))
         axes = axes[:, 0]
         for law, h in histories.items():
             st = law_style(law)
@@ -259,7 +263,9 @@ def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
                       label=law_label(law))
             axes[0].plot(h["time_s"], np.asarray(h["c_n_s_m"]) / 1e3, **kw)
             axes[1].plot(h["time_s"], h["vr_m_s"], **kw)
-            axes[2].plot(h["time_s"], h["a1_m_s2"], **kw)
+            if with_stroke:
+                axes[2].plot(h["time_s"], 1e3 * np.asarray(h["stroke_m"]), **kw)
+            axes[-1].plot(h["time_s"], h["a1_m_s2"], **kw)
         for c, name in ((cmin, "$c_{min}$"), (cmax, "$c_{max}$")):
             axes[0].axhline(c / 1e3, color="#777777", linewidth=0.8, linestyle=":")
             axes[0].annotate(name, xy=(1.0, c / 1e3), xycoords=("axes fraction", "data"),
@@ -267,12 +273,15 @@ def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,
         axes[0].set_ylabel("$c$ [kN·s/m]")
         axes[0].set_ylim(0, cmax / 1e3 * 1.08)
         axes[1].set_ylabel("$\\dot{y}_1-\\dot{y}_2$ [m/s]")
-        axes[2].set_ylabel("$\\ddot{y}_1$ [m/s²]")
-        axes[2].set_xlabel("time $t$ [s]")
+        if with_stroke:
+            axes[2].set_ylabel("$y_1-y_2$ [mm]")
+        axes[-1].set_ylabel("$\\ddot{y}_1$ [m/s²]")
+        axes[-1].set_xlabel("time $t$ [s]")
         names = ("damping coefficient", "relative velocity across the damper",
+                 *(("suspension stroke (5 mm input)",) if with_stroke else ()),
                  "carbody acceleration")
         for k, ax in enumerate(axes):
-            ax.set_title(f"({'abc'[k]}) {names[k]}", loc="left", fontsize=9)
+            ax.set_title(f"({'abcd'[k]}) {names[k]}", loc="left", fontsize=9)
         fig.align_ylabels(axes)
         axes[0].legend(loc="upper left", ncols=2)
         title = f"Damping coefficient over the last periods of the {frequency_hz:g} Hz run"

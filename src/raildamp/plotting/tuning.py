@@ -63,7 +63,8 @@ def plot_convergence(values: Sequence[float], *, generation: Sequence[int] | Non
 
 
 def plot_study_variable(x, series: dict[str, Sequence[float]], *, variable: str,
-                        metric: str, note: str | None = None, log_x: bool = False):
+                        metric: str, note: str | None = None, log_x: bool = False,
+                        log_y: bool = False):
     """One metric against one swept variable, one line per law (or other series).
 
     Parameters
@@ -76,6 +77,8 @@ def plot_study_variable(x, series: dict[str, Sequence[float]], *, variable: str,
         Axis labels.
     note : str, optional
         What the other variables are held at (shown under the title).
+    log_x, log_y : bool
+        Logarithmic axes (``log_x`` for a numeric variable only).
 
     Returns
     -------
@@ -90,11 +93,12 @@ def plot_study_variable(x, series: dict[str, Sequence[float]], *, variable: str,
         ax.set_xticks(xs, [str(v) for v in x], rotation=20)
     if log_x and numeric:
         ax.set_xscale("log")
+    if log_y:
+        ax.set_yscale("log")
     ax.set_xlabel(variable)
     ax.set_ylabel(metric)
-    ax.set_title(f"{metric} vs {variable}", fontsize=10)
-    if note:
-        ax.text(0.01, 0.99, note, transform=ax.transAxes, va="top", fontsize=7, color="0.3")
+    ax.set_title(f"{metric.split(' [')[0]} vs {variable.split(' [')[0]}"
+                 + (f"\n{note}" if note else ""), fontsize=10 if not note else 9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig, ax

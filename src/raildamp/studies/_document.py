@@ -16,7 +16,7 @@ __all__ = ["Document", "to_markdown", "to_html"]
 class Document:
     """Blocks in order: headings, paragraphs, lists, tables, figures, preformatted text.
 
-    Inline markup in text: ``code`` and **bold** only.
+    Inline markup in text: ``code``, **bold** and ``[text](target)`` links only.
     """
 
     blocks: list[tuple] = field(default_factory=list)
@@ -72,9 +72,14 @@ def to_markdown(doc: Document) -> str:
     return "\n\n".join(out) + "\n"
 
 
+_LINK = re.compile(r"\[([^\]]+)\]\(([^)\s]+)\)")
+
+
 def _inline(text: str) -> str:
-    """Escape, then ``code`` and **bold** (the only inline markup the report uses)."""
+    """Escape, then ``code``, **bold** and ``[text](target)`` (the report's only markup)."""
     t = html.escape(text, quote=False)
+    t = _LINK.sub(lambda m: f'<a href="{html.escape(m.group(2), quote=True)}">{m.group(1)}</a>',
+                  t)
     t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
     t = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", t)
     return t
@@ -90,6 +95,7 @@ th,td{border:1px solid #d0d0d0;padding:.3rem .45rem;vertical-align:top;text-alig
 th{background:#f3f3f3}td.num{text-align:right;white-space:nowrap}
 tr.holds-no td{background:#fdecea}tr.holds-yes td:nth-child(6){color:#1b6e20;font-weight:600}
 tr.holds-no td:nth-child(6){color:#b3261e;font-weight:600}
+tr.holds-sign td:nth-child(6){color:#8a5a00;font-weight:600;font-style:italic}
 figure{margin:1.4rem 0}figure img{max-width:100%;height:auto;border:1px solid #eee}
 figcaption{font-size:.88rem;color:#444;margin-top:.3rem}
 code,pre{font-family:ui-monospace,"DejaVu Sans Mono",monospace;font-size:.85rem}

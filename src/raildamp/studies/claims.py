@@ -1,7 +1,9 @@
-"""The paper's claims (spec §4), each with a precise numeric test.
+"""The paper's claims, each with a precise numeric test (listed in docs/reproduction.md,
+"The claims and their tests").
 
 A :class:`Claim` holds the paper's statement and value, the unit, the rule that decides
-whether it holds, and the text that says what may explain a difference (spec §3, §6).
+whether it holds, and the text that says what may explain a difference (the open points
+and known sensitivities of docs/readings.md).
 :func:`evaluate_claims` applies every claim to the :class:`Curves` of one sweep and returns
 :class:`ClaimResult` objects, one per claim, in the paper's order.
 
@@ -9,8 +11,9 @@ Conventions
 -----------
 Percentages are ``100·(new/conventional − 1)`` of the RMS at the paper's frequency (14.6 Hz),
 i.e. ``−percentage_change(new, conventional)``: a reduction is negative, as the paper quotes
-it ("−51.86 %"). A percentage claim *holds* when its sign matches the paper's (spec §4: the
-exact figures may not be reachable, the directions should be); the difference to the paper
+it ("−51.86 %"). A percentage claim *holds* when its sign matches the paper's (the exact
+figures may not be reachable, since the paper leaves α, β, fc and other points open, see
+docs/readings.md; the directions should hold); the difference to the paper
 is reported in percentage points. A qualitative claim holds when its numeric test (``rule``)
 passes; the numbers it used are in ``numbers``.
 """
@@ -30,7 +33,7 @@ from ..models import QuarterLateralModel
 from ..parameters import ParameterSet
 
 __all__ = ["Curves", "Claim", "ClaimResult", "CLAIMS", "evaluate_claims", "claim_frequencies_hz",
-           "PERCENTAGE_CONVENTION", "carbody_band_hz"]
+           "PERCENTAGE_CONVENTION", "carbody_band_hz", "resonance_floor_hz"]
 
 PERCENTAGE_CONVENTION = ("percentages are 100·(new/conventional − 1) of the RMS at the paper's "
                          "frequency: negative = reduction, as the paper quotes them")
@@ -62,7 +65,7 @@ class Curves:
     transmissibility, rms_displacement_m, rms_velocity_m_s, rms_acceleration_m_s2 : dict
         Law name -> ndarray of shape (n,).
     transmissibility_unit : str
-        ``"-"`` (spec reading of Eq. 2) or ``"s⁻²"`` (literal reading).
+        ``"-"`` (default reading of Eq. 2) or ``"s⁻²"`` (literal reading).
     params : ParameterSet
     """
 
@@ -128,12 +131,13 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper (spec §4).
+    """One claim of the paper (Shiao & Huynh 2024, Sec. 2.2–4.3 and 5).
 
     Attributes
     ----------
     id : str
-        ``"3a"`` etc. (the number is the spec's claim).
+        ``"3a"`` etc. The number groups the claims by topic: 1 natural frequencies, 2 SH,
+        3 new SH, 4 DV, 5 new DV, 6 the mixed laws.
     statement : str
         What the paper says.
     paper : float or str
@@ -181,6 +185,18 @@ class ClaimResult:
     explanation: str
     differs: bool  #: holds is False, or the value is off by more than the paper's precision
 
+    @property
+    def sign_only(self) -> bool:
+        """A percentage claim that holds by its sign only: more than
+        :data:`SIGN_ONLY_PP` percentage points from the paper's figure."""
+        return (self.holds and self.unit == "%" and self.difference is not None
+                and not isinstance(self.paper, str) and abs(self.difference) > SIGN_ONLY_PP)
+
+    @property
+    def verdict(self) -> str:
+        """``"yes"``, ``"yes (sign only)"`` or ``"no"``."""
+        return "no" if not self.holds else "yes (sign only)" if self.sign_only else "yes"
+
     def to_dict(self) -> dict[str, Any]:
         """The ``claims.json`` record (keys ``id, statement, paper, ours, unit, holds`` first)."""
         def num(x):
@@ -190,6 +206,7 @@ class ClaimResult:
                 "paper": self.paper if isinstance(self.paper, str) else num(self.paper),
                 "ours": num(self.ours), "unit": self.unit, "holds": bool(self.holds),
                 "difference": num(self.difference), "rule": self.rule,
+                "sign_only": bool(self.sign_only),
                 "measure": self.measure, "numbers": self.numbers,
                 "explanation": self.explanation if self.differs else ""}
 
@@ -280,49 +297,55 @@ _EXPLAIN_FREQ = ("Eq. 3 is the uncoupled formula √(k/m)/2π, which the paper r
                  "set differs from Table 1 (--params).")
 _EXPLAIN_ALPHA = (
     "The paper's α1…α4 exist only in its Fig. 2b image; raildamp reads α = (1, 3, 6, 8) "
-    "(spec §3; α2 is not stated). With csky = cmax, conventional SH already saturates whenever "
-    "ẏ1/vr ≥ 1, so α > 1 acts only where that ratio is below 1, near the bogie mode "
-    "(peers §5.1), and an independent check simulation stays near −33 % for α1, α2 anywhere in "
-    "1–6 (peers §5.3): α2 alone does not explain the gap. The other unknowns of spec §3/§7 may: "
+    "(docs/readings.md; α2 is not stated). With csky = cmax, conventional SH already saturates "
+    "whenever ẏ1/vr ≥ 1 (csky·ẏ1/vr ≥ cmax there), so α > 1 acts only where that ratio is "
+    "below 1, near the bogie mode, and raildamp's own runs stay near −33 % for (α1, α2) "
+    "anywhere in 1–6 (docs/reproduction.md, \"Checks behind the explanations\"): α2 alone "
+    "does not explain the gap. The other open points of docs/readings.md may: "
     "regions chosen by instantaneous |ẏ1| (not an RMS or envelope), how ÿ1 reaches the law, the "
     "solver (Simulink ode4 or ode1), the integration window, and whether the MR damper replaces "
     "cs. raildamp does not tune α to hit the paper's figure.")
 _EXPLAIN_BETA = (
     "β1…β5 exist only in the paper's Fig. 5 image; raildamp reads β = (1, 1.25, 1.5, 1.75, 2) "
-    "(spec §3; β1, β2 and whether β3 = β4 are not stated). The direction holds; the size depends "
-    "on β in the 0.025–0.1 m/s regions that the carbody speed visits at 14.6 Hz, and on the "
-    "other open readings of spec §3 (region variable, window, solver).")
+    "(docs/readings.md; β1, β2 and whether β3 = β4 are not stated). The direction holds; the "
+    "size depends on β in the 0.025–0.1 m/s regions that the carbody speed visits at 14.6 Hz, "
+    "and on the other open readings of docs/readings.md (region variable, window, solver).")
 _EXPLAIN_MIXED = (
-    "fc and fcn are computed from raildamp's own crossovers (spec §3), not taken from the paper "
-    "(which gives none); the check simulation finds the mixed-vs-mixed figures hardly move for "
-    "fc between 1.5 and 2.5 Hz (peers §5.3), so the remaining gap comes from the new SH and "
-    "new DV parts (the unknown α and β, spec §3).")
+    "fc and fcn are computed from raildamp's own crossovers (docs/readings.md), not taken from "
+    "the paper (which gives none); raildamp's own runs show the mixed-vs-mixed figures hardly "
+    "move for fc = fcn between 1.5 and 2.5 Hz (docs/reproduction.md, \"Checks behind the "
+    "explanations\"), so the remaining gap comes from the new SH and new DV parts (the "
+    "unknown α and β).")
 _EXPLAIN_H737 = (
     "This figure cannot hold together with the paper's −45.39 % acceleration: under Eq. 2, with "
     "one window for both controllers, the ratio of two controllers' H at one frequency equals "
-    "the ratio of their RMS accelerations, whichever denominator is used (spec §6, peers §5.3). "
+    "the ratio of their RMS accelerations, whichever denominator is used (docs/readings.md, "
+    "\"Known sensitivities\"). "
     "The paper's −7.37 % is probably an absolute difference of H or from another window; "
     "raildamp reports both figures rather than force a match.")
 _EXPLAIN_4C = (
     "DV's 6.6 Hz anomaly is a genuine nonlinear (subharmonic) response: the carbody moves at "
     "about 1/5 of the excitation frequency, near its own mode once the spring is cancelled "
-    "(spec §6, peers §5.2 case 3). It lifts carbody displacement and velocity far above passive "
+    "and it stays when dt is halved (docs/readings.md, \"Known sensitivities\"). It lifts "
+    "carbody displacement and velocity far above passive "
     "(claim 4d) but, under raildamp's reading of Eq. 2, DV's acceleration transmissibility stays "
     "below passive's there and shows a local peak only. The paper's 'worse' may refer to its "
-    "RMS figures, another window, or the open points of spec §3.")
+    "RMS figures, another window, or the open points of docs/readings.md.")
 _EXPLAIN_5B = (
     "New DV's RMS displacement exceeds DV's at a few grid frequencies (listed in the numbers), "
     "by a few per cent. β > 1 raises the coefficient while d·vr < 0, i.e. more force through "
     "the damper in those parts of the cycle, which need not lower the carbody displacement at "
     "every frequency. Where and whether this happens depends on the unknown β1…β5 and on the "
-    "region variable (instantaneous |ẏ1|, spec §3/§7); the paper's 'every frequency' is read "
+    "region variable (instantaneous |ẏ1|, docs/readings.md); the paper's 'every frequency' is "
+    "read "
     "off its Fig. 7 at plot resolution, where differences of a few per cent do not show.")
 _EXPLAIN_TRANSIENT = (
-    "Low-frequency values include the start-up transient of the whole-window RMS (spec §6: about "
-    "1.5 instead of 1.0 at 0.1 Hz); the sensitivity section shows the claim with a settling time "
-    "discarded.")
-_EXPLAIN_GENERIC = ("The unknowns of spec §3/§7 (α, β, fc, the window, the region variable, the "
-                    "solver) may explain it; see the sensitivity section.")
+    "Low-frequency values include the start-up transient of the whole-window RMS (about 1.5 "
+    "instead of 1.0 at 0.1 Hz, see the note under the transmissibility figures and "
+    "docs/readings.md, \"Known sensitivities\"); the sensitivity section shows the claim with "
+    "the first half of every run discarded.")
+_EXPLAIN_GENERIC = ("The open points of docs/readings.md (α, β, fc, the window, the region "
+                    "variable, the solver) may explain it; see the sensitivity section.")
 
 
 def _claim_1(cid: str, which: int, paper: float, what: str) -> Claim:
@@ -350,18 +373,35 @@ def carbody_band_hz(params: ParameterSet) -> float:
     return math.sqrt(modes[0] * modes[1])
 
 
+def resonance_floor_hz(params: ParameterSet) -> float:
+    """Lower edge [Hz] of the band where a resonance peak is searched: half the first coupled
+    mode (0.76 Hz for Table 1).
+
+    Below it the input acceleration ÿw = −A·ω²·sin(ωt) is so small that the start-up
+    transient of a run from rest (a free vibration near the carbody mode) dominates the
+    whole-window RMS of ÿ1: H there is an artefact of the window (about 1.5 at 0.1 Hz
+    instead of 1.0 in steady state), not a resonance.
+    """
+    return 0.5 * QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+
+
 def _claim_2a(c: Curves) -> Outcome:
     f = c.frequency_hz
     sh, pa = c.curve("transmissibility", "sh"), c.curve("transmissibility", "passive")
     better = sh < pa
     share = 100.0 * float(np.mean(better))
-    band = f < carbody_band_hz(c.params)
+    lo, hi = resonance_floor_hz(c.params), carbody_band_hz(c.params)
+    band = (f >= lo) & (f < hi)
+    if not band.any():
+        return Outcome(share, False, f"no grid frequency in the carbody resonance band "
+                                     f"{lo:.2g}–{hi:.2g} Hz")
     i, j = np.argmax(np.where(band, sh, -np.inf)), np.argmax(np.where(band, pa, -np.inf))
     peak_ok = sh[i] < pa[j]
     return Outcome(share, bool(share > 50.0 and peak_ok),
                    f"H(SH) < H(passive) at {int(better.sum())} of {f.size} grid frequencies; "
-                   f"not at {_ranges(f[~better])}; first peak SH {_fmt(sh[i])} at {f[i]:g} Hz "
-                   f"vs passive {_fmt(pa[j])} at {f[j]:g} Hz")
+                   f"not at {_ranges(f[~better])}; carbody resonance peak (searched over "
+                   f"{lo:.2g}–{hi:.2g} Hz, above the start-up transient) SH {_fmt(sh[i])} at "
+                   f"{f[i]:g} Hz vs passive {_fmt(pa[j])} at {f[j]:g} Hz")
 
 
 def _claim_4a(c: Curves) -> Outcome:
@@ -375,16 +415,23 @@ def _claim_4a(c: Curves) -> Outcome:
                    f"frequencies ≥ {F_HIGH:g} Hz; not at {_ranges(f[sel][~better])}")
 
 
+def _transient_note(c: Curves) -> str:
+    return (f"grid frequencies below {resonance_floor_hz(c.params):.2g} Hz left out (the "
+            f"start-up transient dominates H there)")
+
+
 def _claim_4b(c: Curves) -> Outcome:
     f = c.frequency_hz
-    sel = f < F_LOW
+    sel = (f < F_LOW) & (f >= resonance_floor_hz(c.params))
     dv, pa = c.curve("transmissibility", "dv")[sel], c.curve("transmissibility", "passive")[sel]
     worse = dv > pa
-    share = 100.0 * float(np.mean(worse)) if sel.any() else math.nan
+    if not sel.any():
+        return Outcome(math.nan, False, f"no grid frequency in the band; {_transient_note(c)}")
+    share = 100.0 * float(np.mean(worse))
     return Outcome(share, bool(share > 50.0),
                    f"H(DV) > H(passive) at {int(worse.sum())} of {int(sel.sum())} grid "
-                   f"frequencies < {F_LOW:g} Hz ({_ranges(f[sel][worse])}); largest ratio "
-                   f"{_fmt((dv / pa).max(), 3)}")
+                   f"frequencies in {f[sel][0]:g}–{F_LOW:g} Hz ({_ranges(f[sel][worse])}); "
+                   f"largest ratio {_fmt((dv / pa).max(), 3)}; {_transient_note(c)}")
 
 
 def _claim_5a(c: Curves) -> Outcome:
@@ -410,7 +457,9 @@ def _claim_5b(c: Curves) -> Outcome:
 
 def _claim_6a(c: Curves) -> Outcome:
     f = c.frequency_hz
-    sel = f <= F_LOW
+    sel = (f <= F_LOW) & (f >= resonance_floor_hz(c.params))
+    if not sel.any():
+        return Outcome(math.nan, False, f"no grid frequency in the band; {_transient_note(c)}")
     new = c.curve("transmissibility", "new-sh-dv")[sel]
     old = c.curve("transmissibility", "sh-dv")[sel]
     rel = np.abs(new / old - 1.0)
@@ -418,7 +467,8 @@ def _claim_6a(c: Curves) -> Outcome:
     worst = 100.0 * float(rel[j])
     return Outcome(worst, bool(worst <= 100.0 * MATCH_TOLERANCE),
                    f"largest |H(new mixed)/H(mixed) − 1| over {int(sel.sum())} grid frequencies "
-                   f"≤ {F_LOW:g} Hz: {worst:.2f} % at {f[sel][j]:g} Hz")
+                   f"in {f[sel][0]:g}–{F_LOW:g} Hz: {worst:.2f} % at {f[sel][j]:g} Hz; "
+                   f"{_transient_note(c)}")
 
 
 def _claim_6d_extra(c: Curves) -> str:
@@ -448,7 +498,9 @@ CLAIMS: tuple[Claim, ...] = (
     _claim_1("1a", 0, 1.57, "Carbody"),
     _claim_1("1b", 1, 14.2, "Bogie"),
     _qualitative("2a", "SH isolates better than passive overall", "> 50", "% of grid",
-                 "H(SH) < H(passive) at more than half of the grid and a lower first peak",
+                 "H(SH) < H(passive) at more than half of the grid and a lower carbody "
+                 "resonance peak (searched from half the first coupled mode to the geometric "
+                 "mean of the two modes: 0.76–4.7 Hz for Table 1)",
                  "share of grid frequencies where H(SH) < H(passive)", _claim_2a,
                  _EXPLAIN_GENERIC),
     _ratio_above_one("2b", "SH is worse than passive around 14.6 Hz", "transmissibility", "sh",
@@ -463,8 +515,9 @@ CLAIMS: tuple[Claim, ...] = (
                  f"share of grid frequencies ≥ {F_HIGH:g} Hz where H(DV) < H(passive)",
                  _claim_4a, _EXPLAIN_GENERIC),
     _qualitative("4b", "DV is worse than passive below 1.5 Hz", "> 50", "% of band",
-                 f"H(DV) > H(passive) at more than half of the grid frequencies < {F_LOW:g} Hz",
-                 f"share of grid frequencies < {F_LOW:g} Hz where H(DV) > H(passive)",
+                 f"H(DV) > H(passive) at more than half of the grid frequencies from half the "
+                 f"first mode (0.76 Hz for Table 1) to {F_LOW:g} Hz",
+                 f"share of those grid frequencies (< {F_LOW:g} Hz) where H(DV) > H(passive)",
                  _claim_4b, _EXPLAIN_TRANSIENT),
     _ratio_above_one("4c", "DV is worse than passive near 6.6 Hz (transmissibility)",
                      "transmissibility", "dv", "passive", F_PEAK, _EXPLAIN_4C,
@@ -489,8 +542,8 @@ CLAIMS: tuple[Claim, ...] = (
     _qualitative("6a", "New mixed SH–DV matches mixed SH–DV at low frequency",
                  f"≤ {100 * MATCH_TOLERANCE:g}", "%",
                  f"|H(new mixed)/H(mixed) − 1| ≤ {100 * MATCH_TOLERANCE:g} % at every grid "
-                 f"frequency ≤ {F_LOW:g} Hz",
-                 f"largest |H(new mixed)/H(mixed) − 1| at ≤ {F_LOW:g} Hz", _claim_6a,
+                 f"frequency from half the first mode (0.76 Hz for Table 1) to {F_LOW:g} Hz",
+                 f"largest |H(new mixed)/H(mixed) − 1| at 0.76–{F_LOW:g} Hz", _claim_6a,
                  _EXPLAIN_TRANSIENT),
     _percentage_claim("6b", "New mixed SH–DV lowers the RMS carbody velocity vs mixed SH–DV "
                       "at 14.6 Hz", -50.85, "rms_velocity_m_s", "new-sh-dv", "sh-dv",
@@ -503,6 +556,9 @@ CLAIMS: tuple[Claim, ...] = (
 
 #: Largest difference to a quoted percentage [percentage points] still called "the same".
 PERCENT_TOLERANCE_PP = 1.0
+#: A percentage claim further than this from the paper [percentage points] holds by its sign
+#: only: the size is not reproduced.
+SIGN_ONLY_PP = 10.0
 
 
 def evaluate_claims(curves: Curves, claims: tuple[Claim, ...] = CLAIMS) -> tuple[ClaimResult, ...]:

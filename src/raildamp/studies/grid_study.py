@@ -493,6 +493,30 @@ def _reference_index(v: StudyVariable, base: ParameterSet) -> int:
     return (len(v.values) - 1) // 2
 
 
+_METRIC_UNITS = {"transmissibility": "-", "transmissibility_displacement_per_s2": "s⁻²",
+                 "share_cmin": "-", "share_cmax": "-"}
+_SUFFIX_UNITS = (("_per_s2", "s⁻²"), ("_m_s2", "m/s²"), ("_m_s", "m/s"), ("_m", "m"),
+                 ("_n", "N"), ("_j", "J"))
+
+
+def metric_unit(name: str) -> str:
+    """Unit of a study metric from its name (``"-"``: dimensionless)."""
+    if name in _METRIC_UNITS:
+        return _METRIC_UNITS[name]
+    return next((u for suffix, u in _SUFFIX_UNITS if name.endswith(suffix)), "-")
+
+
+def _variable_label(v: StudyVariable) -> str:
+    from ..parameters import PARAMETER_UNITS
+
+    if v.relative is not None:
+        return f"{v.name} [factor of the base value]"
+    if v.is_law:
+        return "law"
+    unit = "m" if v.name == "amplitude" else PARAMETER_UNITS.get(v.name, "-")
+    return f"{v.name} [{unit}]"
+
+
 def study_plots(result: StudyResult) -> dict:
     """``{name: (figure, axes)}``: one plot per swept variable, and ``frequency``."""
     from ..plotting.tuning import plot_study_variable
@@ -519,24 +543,26 @@ def study_plots(result: StudyResult) -> dict:
         parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}" for v in gv if v.name != skip]
         return ("others at " + ", ".join(parts)) if parts else ""
 
+    unit = metric_unit(metric)
+    lo, hi = min(cfg.frequency_hz), max(cfg.frequency_hz)
+    mean_label = f"{metric} [{unit}], mean over {lo:g}–{hi:g} Hz"
     plots = {}
     for v in gv:
         series = {law: [band_mean(group_with({v.name: i}), law) for i in range(len(v.values))]
                   for law in laws}
         xs = list(v.relative) if v.relative is not None else [v.label(i) for i in
                                                               range(len(v.values))]
-        xlabel = f"{v.name} (relative)" if v.relative is not None else v.name
-        plots[v.name] = plot_study_variable(xs, series, variable=xlabel,
-                                            metric=f"mean {metric} over the grid",
-                                            note=note(v.name))
+        plots[v.name] = plot_study_variable(xs, series, variable=_variable_label(v),
+                                            metric=mean_label, note=note(v.name))
     g0 = group_with({})
     if any(v.is_law for v in cfg.variables):
         plots["law"] = plot_study_variable(list(laws), {"band mean": [band_mean(g0, l)
                                                                       for l in laws]},
-                                           variable="law", metric=f"mean {metric} over the grid",
+                                           variable="law", metric=mean_label,
                                            note=note(None))
     freqs = list(cfg.frequency_hz)
     series = {law: [r[metric] for r in groups[g0] if r["law"] == law] for law in laws}
     plots["frequency"] = plot_study_variable(freqs, series, variable="frequency [Hz]",
-                                             metric=metric, note=note(None))
+                                             metric=f"{metric} [{unit}]", note=note(None),
+                                             log_y=True)
     return plots

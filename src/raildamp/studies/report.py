@@ -5,7 +5,7 @@ rename (no partial file is ever visible, no temporary file is left behind):
 
 - ``figures/*.png`` and ``figures/*.svg``: the paper's Figs. 2–9, the damping coefficient at
   14.6 Hz (SH vs new SH) and the sensitivity figure;
-- ``claims.json`` (the claims of spec §4), ``sensitivity.json`` (the claims under each
+- ``claims.json`` (the paper's claims), ``sensitivity.json`` (the claims under each
   reading), ``results.csv`` (every figure's data, long format), ``sweeps/<run>.csv`` (all
   metrics of every sweep), ``provenance.json``;
 - ``report.md`` and ``report.html`` (one self-contained file, figures embedded as base64 PNG,
@@ -30,23 +30,20 @@ import numpy as np
 from .._io import atomic_write_bytes, atomic_write_text
 from ..parameters import ParameterSet
 from ._document import Document, to_html, to_markdown
-from .claims import PERCENTAGE_CONVENTION, ClaimResult
+from .claims import PERCENTAGE_CONVENTION, SIGN_ONLY_PP, ClaimResult, resonance_floor_hz
 from .reproduce import Reproduction, StudyRun
 
 __all__ = ["write_report", "claims_markdown", "paper_text", "ours_text", "FIGURES"]
 
 PAPER = ("Shiao, Y.; Huynh, T.-H. New Mixed Skyhook and Displacement–Velocity Control for "
          "Improving the Effectiveness of Vibration Isolation in the Lateral Suspension System of "
-         "a Railway Vehicle. Appl. Sci. 2024, 14(24), 11680. doi:10.3390/app142411680")
+         "a Railway Vehicle. Appl. Sci. 2024, 14(24), 11680. "
+         "[doi:10.3390/app142411680](https://doi.org/10.3390/app142411680)")
 
 GROUPS = {"sh": ("passive", "sh", "new-sh"), "dv": ("passive", "dv", "new-dv"),
           "mixed": ("passive", "sh-dv", "new-sh-dv")}
 
-_UNITS = {"carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m",
-          "secondary_damping": "N·s/m", "primary_stiffness": "N/m", "cmin": "N·s/m",
-          "cmax": "N·s/m", "csky": "N·s/m", "alpha": "-", "alpha_thresholds_m_s": "m/s",
-          "beta": "-", "beta_thresholds_m_s": "m/s", "fc_hz": "Hz", "fcn_hz": "Hz",
-          "cgnd": "N·s/m", "hybrid_weight": "-", "fsa_hz": "Hz"}
+from ..parameters import PARAMETER_UNITS as _UNITS
 
 
 # -- atomic files ----------------------------------------------------------------------------
@@ -126,7 +123,11 @@ def ours_text(c: ClaimResult) -> str:
 
 
 def _holds(c: ClaimResult) -> str:
-    return "yes" if c.holds else "no"
+    return c.verdict
+
+
+def _row_class(c: ClaimResult) -> str:
+    return "holds-no" if not c.holds else "holds-sign" if c.sign_only else "holds-yes"
 
 
 # -- claims tables ---------------------------------------------------------------------------
@@ -259,7 +260,7 @@ def _make_figures(repro: Reproduction, *, log_frequency: bool, data: _FigureData
     hist = repro.history
     for law, h in hist.items():
         for panel, name, unit in (("a", "c_n_s_m", "N·s/m"), ("b", "vr_m_s", "m/s"),
-                                  ("c", "a1_m_s2", "m/s²")):
+                                  ("c", "stroke_m", "m"), ("d", "a1_m_s2", "m/s²")):
             data.series("damping", panel, law, law, "time_s", "s", h["time_s"], name, unit,
                         h[name])
     notes = {law: _history_note(repro, law) for law in hist}
@@ -400,16 +401,20 @@ def _summary(repro: Reproduction) -> str:
 def _readings() -> list[str]:
     return [
         "Model: paper Eq. 1 and Table 1; the MR damper is an ideal coefficient c(t) ∈ "
-        "[cmin, cmax] that replaces cs (spec §1).",
+        "[cmin, cmax] that replaces cs (paper Sec. 2.1; raildamp's docs/conventions.md, "
+        "\"Model and state\").",
         "Input: stepped sine, one run per frequency, yw = A·sin(2πft), A = 5 mm, from rest "
-        "(spec §3).",
+        "(paper Sec. 2.2: 0.1–20 Hz, ±5 mm, fixed step 0.001 s, 100 s).",
         "Integration: classical RK4 at a fixed step; `stage` evaluation (the law at every RK4 "
         "stage) by default; ÿ1 for the selector from the end of the previous step.",
         "Metrics: RMS over the samples after each step of the whole window; H = √(∫ÿ1²/∫ÿw²) = "
-        "RMS(ÿ1)/RMS(ÿw) (spec reading of Eq. 2).",
+        "RMS(ÿ1)/RMS(ÿw) (raildamp's default reading of the paper's Eq. 2, Sec. 2.3; the "
+        "literal reading is a sensitivity run).",
         "α = (1, 3, 6, 8) on T = (0.0075, 0.025, 0.1) m/s and β = (1, 1.25, 1.5, 1.75, 2) on "
         "L = (0.0075, 0.025, 0.05, 0.1) m/s, read off the paper's Figs. 2b and 5 (not in its "
         "text; α2 is not stated); regions chosen by the instantaneous |ẏ1|.",
+        "Every open point of the paper and the reading raildamp takes is listed in raildamp's "
+        "docs/readings.md (shipped with the source).",
         "fc (SH vs DV) and fcn (new SH vs new DV): the first crossing of the two "
         "transmissibility curves above the carbody resonance, on the sweep grid, recomputed "
         "in every sensitivity run.",
@@ -444,15 +449,17 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
     doc.p(_summary(repro))
 
     doc.h(2, "Claims of the paper", "claims-section")
-    doc.p(f"Every claim of the paper (spec §4) with the paper's value, ours, the difference "
-          f"and whether it holds. Convention: {PERCENTAGE_CONVENTION}. A percentage claim "
-          "holds when its sign matches the paper's (spec §4: the exact figures may not be "
+    doc.p(f"Every claim of the paper (its Sec. 3–5) with the paper's value, ours, the "
+          f"difference and whether it holds. Convention: {PERCENTAGE_CONVENTION}. A percentage "
+          "claim holds when its sign matches the paper's (the exact figures may not be "
           "reachable, since α, β, fc and other points are not stated); its difference is in "
-          "percentage points (pp). A qualitative claim holds when the numeric test in the "
-          "last column passes; the rules are listed below the table.")
+          "percentage points (pp), and **yes (sign only)** marks a percentage more than "
+          f"{SIGN_ONLY_PP:g} pp from the paper's: the direction is reproduced, the size is "
+          "not. A qualitative claim holds when the numeric test in the last column passes; "
+          "the rules are listed below the table.")
     claims = repro.claims
     doc.table(CLAIM_HEADERS, _claim_rows(claims), "claims",
-              row_classes=["holds-yes" if c.holds else "holds-no" for c in claims])
+              row_classes=[_row_class(c) for c in claims])
     doc.h(3, "Rules")
     doc.ul([f"**{c.id}**: ours = {c.measure}; holds if {c.rule}." for c in claims])
     differ = [c for c in claims if c.differs]
@@ -470,12 +477,16 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
         if fig_id in figures:
             doc.h(3, title)
             doc.figure(fig_id, figures[fig_id], fig_paths[fig_id], captions[fig_id], title)
+            if fig_id in _TRANSIENT_FIGURES:
+                doc.p(_transient_text(repro, _TRANSIENT_FIGURES[fig_id]), "note")
             if fig_id == "damping":
                 doc.p(_damping_text(repro))
+                doc.p(_magnitudes_text(repro), "note")
 
     doc.h(2, "Sensitivity: which conclusions are robust", "sensitivity-section")
     doc.p("The whole study (all seven laws, the crossovers fc and fcn, every claim) under "
-          "other readings of the open points of spec §3, one change at a time:")
+          "other readings of the paper's open points (raildamp's docs/readings.md), one change "
+          "at a time:")
     doc.ul([f"**{r.label}** (`{r.name}`): {r.description}." for r in repro.variants])
     runs = (repro.main, *repro.variants)
     headers = ["claim", "paper"] + [r.label for r in runs]
@@ -505,7 +516,9 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
           f"amplitude {s.amplitude * 1e3:g} mm.")
 
     doc.h(2, "Files")
-    doc.ul([f"`{name}`" for name in files])
+    doc.p("Beside this report (links relative to its folder); every column of the CSV files "
+          "is described in raildamp's docs/outputs.md.")
+    doc.ul([f"[`{name}`]({name})" for name in files])
 
     doc.h(2, "Provenance and timings")
     prov = repro.provenance
@@ -525,26 +538,97 @@ def _captions(repro: Reproduction) -> dict[str, str]:
         "fig2": "Speed regions of new SH (thresholds T) drawn over the RMS carbody velocity of "
                 "the passive suspension, with the points where the curve crosses them, and "
                 f"the contribution coefficient α = ({', '.join(f'{a:g}' for a in c.alpha)}) per "
-                "region (spec §3 reading of the paper's Fig. 2b; α2 is not stated in the paper).",
+                "region (raildamp's reading of the paper's Fig. 2b, docs/readings.md; α2 is not "
+                "stated in the paper).",
         "fig3": f"Transmissibility H = RMS(ÿ1)/RMS(ÿw) of passive, SH and new SH ({where}).",
         "fig4": "RMS carbody displacement, velocity and acceleration of passive, SH and new SH.",
         "fig5": "Speed regions of new DV (thresholds L) over the passive RMS carbody velocity, "
-                f"and β = ({', '.join(f'{b:g}' for b in c.beta)}) per region (spec §3 reading "
-                "of the paper's Fig. 5).",
+                f"and β = ({', '.join(f'{b:g}' for b in c.beta)}) per region (raildamp's "
+                "reading of the paper's Fig. 5, docs/readings.md).",
         "fig6": "Transmissibility of passive, DV and new DV: DV's peak near 6.6 Hz is a "
-                "subharmonic response (spec §6), removed by new DV.",
+                "subharmonic response (it stays when dt is halved: see the sensitivity table), "
+                "removed by new DV.",
         "fig7": "RMS carbody displacement, velocity and acceleration of passive, DV and new DV.",
         "fig8": f"Transmissibility of passive, mixed SH–DV (fc = {c.fc_hz:.3f} Hz) and new "
                 f"mixed SH–DV (fcn = {c.fcn_hz:.3f} Hz).",
         "fig9": "RMS carbody displacement, velocity and acceleration of passive, mixed SH–DV "
                 "and new mixed SH–DV.",
-        "damping": f"Damping coefficient c(t), relative velocity across the damper and "
-                   f"carbody acceleration of SH and new SH over the last "
+        "damping": f"Damping coefficient c(t), relative velocity across the damper, "
+                   f"suspension stroke and carbody acceleration of SH and new SH over the last "
                    f"{s.history_window_s:g} s of the {s.history_frequency_hz:g} Hz run.",
         "sensitivity": "Mixed SH–DV and new mixed SH–DV under stage (solid) and sampled "
                        "(dashed) evaluation, and the mixed-law group under the literal Eq. 2 "
                        "(√(∫ÿ1²/∫yw²), in s⁻²), where the bogie peak dominates the curve.",
     }
+
+
+#: The transmissibility figures, with the laws each shows: the start-up transient note.
+_TRANSIENT_FIGURES = {"fig3": GROUPS["sh"], "fig6": GROUPS["dv"], "fig8": GROUPS["mixed"]}
+
+
+def _transient_text(repro: Reproduction, laws: Sequence[str]) -> str:
+    """Why the curves rise at the lowest frequencies, with this run's numbers."""
+    from ..plotting.paper_figures import law_label
+
+    c = repro.main.curves
+    f0 = float(c.frequency_hz[0])
+    floor = resonance_floor_hz(repro.params)
+    whole = ", ".join(f"{law_label(l)} {c.at('transmissibility', l, f0):.2f}" for l in laws)
+    text = (f"**The left edge is a start-up transient, not a resonance.** Every run starts from "
+            f"rest, and H is taken over the whole {repro.settings.duration:g} s window, as in "
+            f"the paper. Below about {floor:.2g} Hz (half the first mode) the input "
+            f"acceleration ÿw = −A·ω²·sin(ωt) is so small that the free vibration the start "
+            f"sets off near the carbody mode dominates RMS(ÿ1): at {f0:g} Hz, H over the whole "
+            f"window is {whole}")
+    settled = _variant(repro, "settled")
+    if settled is not None:
+        s = settled.curves
+        steady = ", ".join(f"{law_label(l)} {s.at('transmissibility', l, f0):.2f}"
+                           for l in laws)
+        text += (f", but over the second half of each run ({settled.label}, the sensitivity "
+                 f"section) {steady}")
+    text += (f"; in steady state the suspension moves with the input there (H → 1). The claims "
+             f"search resonance peaks and compare laws at low frequency only from {floor:.2g} Hz "
+             f"up, so no claim rests on this artefact.")
+    return text
+
+
+def _magnitudes_text(repro: Reproduction) -> str:
+    """Why the 14.6 Hz magnitudes are so large: the bogie mode of the paper's model."""
+    from ..models import QuarterLateralModel
+    from ..plotting.paper_figures import law_label
+
+    f = repro.settings.history_frequency_hz
+    res = repro.main.sweep.result
+    j = int(np.argmin(np.abs(np.asarray(res.frequency_hz) - f)))
+    model = QuarterLateralModel(repro.params.vehicle)
+    d, v = repro.params.damper, repro.params.vehicle
+    zeta = {name: model.damped_modes(c)[1].damping_ratio
+            for name, c in (("cmin", d.cmin), ("cmax", d.cmax), ("cs", v.secondary_damping))}
+    amp = repro.settings.amplitude
+
+    def of(law: str) -> str:
+        i = res.index(law)
+        return (f"{law_label(law)}: RMS stroke {1e3 * res.rms_stroke_m[i, j]:.0f} mm (peak "
+                f"{1e3 * res.peak_stroke_m[i, j]:.0f} mm), {res.energy_j[i, j] / 1e6:.0f} MJ "
+                f"dissipated")
+
+    peak_vr = max(float(np.max(np.abs(h["vr_m_s"]))) for h in repro.history.values())
+    return (
+        f"**How large these numbers are, and why.** At {f:g} Hz the relative velocity across "
+        f"the damper reaches ±{peak_vr:.0f} m/s in the window above, and over the "
+        f"{repro.settings.duration:g} s run from a {1e3 * amp:g} mm input: "
+        + "; ".join(of(l) for l in ("sh", "new-sh", "passive") if l in res.laws) + ". "
+        "No real vehicle moves like this (a lateral suspension meets its bump stops a few "
+        "centimetres out, and the wheel–rail contact damps the bogie). The numbers follow "
+        "from the paper's model (Eq. 1, Table 1): it has no primary damping and no wheel–rail "
+        "contact, so the only damping of the bogie mode is the secondary damper, and that mode "
+        f"has a damping ratio ζ = {zeta['cmin']:.4f} at cmin ({zeta['cs']:.3f} with the passive "
+        f"cs, {zeta['cmax']:.3f} at cmax). Driven at its resonance the bogie swings on the "
+        "primary spring, and a law that sits at cmin much of the cycle lets it. The 14.6 Hz "
+        "claims (2b, 3a–3b, 4e, 5c–5d, 6b–6d) compare the laws in this model: they say which "
+        "law damps its bogie resonance better, not what a passenger would feel on a real "
+        "vehicle.")
 
 
 def _trend(a: float, b: float) -> str:
@@ -615,7 +699,7 @@ def _sampled_text(repro: Reproduction) -> str:
     m, s = repro.main.curves, sampled.curves
     d0, d1 = (1e3 * x.at("rms_displacement_m", "sh-dv", 14.6) for x in (m, s))
     n0, n1 = (1e3 * x.at("rms_displacement_m", "new-sh-dv", 14.6) for x in (m, s))
-    return (f"Evaluation mode (spec §6): at 14.6 Hz the RMS carbody displacement of mixed SH–DV "
+    return (f"Evaluation mode: at 14.6 Hz the RMS carbody displacement of mixed SH–DV "
             f"is {d0:.2f} mm with stage evaluation and {d1:.2f} mm with sampled evaluation "
             f"(×{d1 / d0:.1f}); that of new mixed SH–DV is {n0:.2f} and {n1:.2f} mm "
             f"(×{n1 / n0:.2f}). The conventional mixed law's selector can drift into "

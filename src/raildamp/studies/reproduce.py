@@ -1,8 +1,9 @@
 """The paper end to end: all seven laws on the paper's grid, crossovers, claims, sensitivity.
 
-:func:`run_reproduction` runs the paper's protocol (spec §3) for the seven laws, with the
+:func:`run_reproduction` runs the paper's protocol (its Sec. 2.2, with the readings of
+docs/readings.md) for the seven laws, with the
 mixed laws' ``fc``/``fcn`` computed from the crossovers of their component laws, evaluates
-every claim of spec §4 (:mod:`.claims`), repeats the study under each sensitivity
+every claim of the paper (:mod:`.claims`), repeats the study under each sensitivity
 :class:`Variant` (sampled evaluation, a settling time discarded, dt halved, the literal
 Eq. 2 reading), and records the damping coefficient of SH and new SH over the last periods
 of the 14.6 Hz run. The result is a :class:`Reproduction`; :mod:`.report` writes it out.
@@ -68,7 +69,7 @@ class Variant:
     dt_factor : float
         Multiplies the step (0.5: dt halved).
     transmissibility : str
-        ``"acceleration"`` (spec reading of Eq. 2) or ``"displacement"`` (literal).
+        ``"acceleration"`` (default reading of Eq. 2) or ``"displacement"`` (literal).
     """
 
     name: str
@@ -193,7 +194,7 @@ class Reproduction:
     input_params : ParameterSet
         As given (``fc_hz``/``fcn_hz`` may be None).
     main : StudyRun
-        The spec's default reading.
+        raildamp's default reading (docs/readings.md).
     variants : tuple of StudyRun
     history : dict
         Law name -> signals (``time_s``, ``c_n_s_m``, ``v1_m_s``, ``vr_m_s``, ``stroke_m``,
@@ -317,7 +318,8 @@ def run_reproduction(params: ParameterSet | None = None, settings: StudySettings
                         finish(label, t0))
 
     main = study("main", "default reading",
-                 "spec §3 defaults: stage evaluation, whole 0–T window, dt = 1 ms, "
+                 "raildamp's defaults (docs/readings.md): stage evaluation, whole 0–T window, "
+                 "dt = 1 ms, "
                  "H = √(∫ÿ1²/∫ÿw²)", evaluation=settings.evaluation, settle=0.0,
                  dt=settings.dt, transmissibility="acceleration")
     variants = []
