@@ -16,12 +16,27 @@ SLACK_PX = 1.0
 
 
 def _texts(fig):
-    out = []
-    for t in fig.findobj(Text):
-        if not t.get_visible() or not t.get_text().strip():
+    """The texts that are drawn: tick labels inside the view, labels, titles, annotations,
+    legend entries, figure texts."""
+    found = []
+    for ax in fig.axes:
+        if not ax.get_visible():
             continue
-        if t.axes is not None and not t.get_in_layout():
+        for axis in (ax.xaxis, ax.yaxis):
+            for tick in axis._update_ticks():  # the ticks inside the view, as drawn
+                found += [tick.label1, tick.label2]
+            found += [axis.label, axis.get_offset_text()]
+        found += [ax.title, ax._left_title, ax._right_title, *ax.texts]
+    for lg in fig.findobj(Legend):
+        found += [*lg.get_texts(), lg.get_title()]
+    found += [*fig.texts]
+    if getattr(fig, "_suptitle", None) is not None:
+        found.append(fig._suptitle)
+    out, seen = [], set()
+    for t in found:
+        if id(t) in seen or not t.get_visible() or not t.get_text().strip():
             continue
+        seen.add(id(t))
         out.append(t)
     return out
 
@@ -45,6 +60,10 @@ def _name(t: Text) -> str:
 
 def text_problems(fig) -> list[str]:
     """Every overlap of text with text, text under a legend, text outside the figure."""
+    if not hasattr(fig.canvas, "get_renderer"):  # a bare Figure(): draw it with Agg
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     texts = _texts(fig)

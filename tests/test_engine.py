@@ -131,7 +131,7 @@ def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
 
 
 # regression values from an independent simulation of the same model and readings (fc = fcn
-# = 1.74 Hz, α2 = 2 there, 3 here); they agree with raildamp to the digits shown
+# = 1.74 Hz, α2 = 2 there, 3 here); raildamp must match them within 1 % (new SH 3 %)
 REGRESSION = {  # law: (H(6.6 Hz), H(14.6 Hz), RMS ẏ1 @ 14.6 Hz [m/s], RMS ÿ1 @ 14.6 Hz)
     "passive": (0.0960, 0.220, 0.0713, 6.54),
     "sh": (0.0712, 0.595, 0.1929, 17.70),

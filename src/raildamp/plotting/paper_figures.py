@@ -183,24 +183,26 @@ def regions_figure(frequency_hz, passive_velocity_m_s, thresholds_m_s: Sequence[
             ax.annotate(f"{symbol}$_{k + 1}$ = {g[k]:g}", xy=(1.0, mid),
                         xycoords=("axes fraction", "data"), xytext=(4, 0),
                         textcoords="offset points", va="center", fontsize=8)
+        _frequency_axis(ax, f, log_frequency)
         letters = iter("ABCDEFGHIJKLMNOPQRSTUVWXYZ")
         points = []
         for k, t in enumerate(thr):
             ax.axhline(t, color="#555555", linewidth=0.8, linestyle="--")
-            ax.annotate(f"{threshold_symbol}$_{k + 1}$ = {t:g} m/s", xy=(0.45, t),
-                        xycoords=("axes fraction", "data"), xytext=(0, 2),
-                        textcoords="offset points", fontsize=7.5, color="#333333",
-                        ha="center", va="bottom")
-            for fx in all_crossings(f, v, np.full_like(v, t)):
+            crossings = list(all_crossings(f, v, np.full_like(v, t)))
+            for fx in crossings:
                 rising = np.interp(fx + 1e-3, f, v) > t
                 points.append((fx, t, rising))
+            # the label sits on the line where no crossing point (and its letter) is near
+            ax.annotate(f"{threshold_symbol}$_{k + 1}$ = {t:g} m/s",
+                        xy=(_clear_of(ax, crossings), t), xycoords=("axes fraction", "data"),
+                        xytext=(0, 2), textcoords="offset points", fontsize=7.5,
+                        color="#333333", ha="center", va="bottom")
         for fx, t, rising in sorted(points):
             name = next(letters, "")
             ax.plot([fx], [t], "o", color="#222222", markersize=3.5, zorder=5)
             ax.annotate(name, xy=(fx, t), xytext=(-3 if rising else 3, 3),
                         textcoords="offset points", ha="right" if rising else "left",
                         fontsize=8, fontweight="bold")
-        _frequency_axis(ax, f, log_frequency)
         ax.set_ylabel("RMS carbody velocity $|\\dot{y}_1|$ [m/s]")
         ax.legend(loc="lower left")
         ax.set_title(f"(a) speed regions of {law_label(law)} over the passive velocity curve",
@@ -227,6 +229,18 @@ def regions_figure(frequency_hz, passive_velocity_m_s, thresholds_m_s: Sequence[
         bx.set_title(f"(b) {symbol} of {law_label(law)} by carbody speed (raildamp's reading)",
                      loc="left", fontsize=9)
     return fig, axes[:, 0]
+
+
+def _clear_of(ax, crossings_hz: Sequence[float], *, half_width: float = 0.12) -> float:
+    """An x position (axes fraction) for a label ``2·half_width`` wide on a horizontal line,
+    as far as possible from the points where the curve crosses that line."""
+    to_axes = ax.transAxes.inverted()
+    xs = [to_axes.transform(ax.transData.transform((fx, 1.0)))[0] for fx in crossings_hz]
+    candidates = np.linspace(half_width, 1.0 - half_width, 25)
+    if not xs:
+        return 0.45
+    distance = [min(abs(c - x) for x in xs) for c in candidates]
+    return float(candidates[int(np.argmax(distance))])
 
 
 def damping_history_figure(histories: Mapping[str, Mapping[str, np.ndarray]], *,

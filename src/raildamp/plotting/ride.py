@@ -18,10 +18,10 @@ __all__ = ["plot_track_psd", "plot_comfort_vs_speed", "METRIC_LABELS"]
 #: Axis label of each ride metric.
 METRIC_LABELS = {
     "rms_acceleration_m_s2": "r.m.s. carbody lateral acceleration [m/s²]",
-    "wd_rms_m_s2": "W_d-weighted r.m.s. a_wy [m/s²]",
-    "sperling_wz": "Sperling W_z, lateral [-]",
-    "en12299_lateral": "EN 12299 partial N_MV, 6·a_YP95 [-]",
-    "a_yp95_m_s2": "EN 12299 a_YP95 [m/s²]",
+    "wd_rms_m_s2": "$W_d$-weighted r.m.s. $a_{wy}$ [m/s²]",
+    "sperling_wz": "Sperling $W_z$, lateral [-]",
+    "en12299_lateral": "EN 12299 partial $N_{MV}$, 6·$a_{YP95}$ [-]",
+    "a_yp95_m_s2": "EN 12299 $a_{YP95}$ [m/s²]",
     "rms_stroke_m": "r.m.s. stroke [m]",
 }
 

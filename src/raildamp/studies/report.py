@@ -298,7 +298,7 @@ def _make_figures(repro: Reproduction, *, log_frequency: bool, data: _FigureData
                         "transmissibility_displacement_per_s2", "s⁻²", y)
         panels.append({"ylabel": "$H$, literal Eq. 2 [s⁻²]", "series": series_c,
                        "title": "literal Eq. 2: √(∫ÿ1²/∫yw²), default reading otherwise",
-                       "legend_loc": "lower right"})
+                       "legend_loc": "lower center"})  # clear of the 14.6 Hz mark
     yield "sensitivity", pf.sensitivity_figure(
         f, panels, title="Sensitivity of the mixed laws to the reading",
         log_frequency=log_frequency)[0]
