@@ -43,7 +43,7 @@ LAW_IDS: dict[str, int] = {
 #: Law names indexed by id.
 LAW_NAMES: tuple[str, ...] = tuple(sorted(LAW_IDS, key=LAW_IDS.__getitem__))
 
-#: Default parameters (paper Table 1 and spec section 3). Masses in kg,
+#: Default parameters (paper Table 1 and the readings of docs/readings.md). Masses in kg,
 #: stiffnesses in N/m, damping in N*s/m, thresholds in m/s, gains in [-].
 DEFAULT_PARAMS: dict[str, Any] = {
     "mc": 9308.0,

@@ -54,7 +54,7 @@ from scipy.integrate import solve_ivp
 
 __all__ = ["SUPPORTED_LAWS", "DEFAULT_PARAMS", "run_scipy", "scale_to_grid"]
 
-#: Default parameters (paper Table 1 and spec section 3), SI units.
+#: Default parameters (paper Table 1 and the readings of docs/readings.md), SI units.
 DEFAULT_PARAMS: dict[str, Any] = {
     "mc": 9308.0,
     "mb": 1981.0,

@@ -56,7 +56,7 @@ __all__ = [
     "passive_closed_form_transmissibility",
 ]
 
-#: Default parameters (paper Table 1 and the readings fixed in spec section 3).
+#: Default parameters (paper Table 1 and the readings of docs/readings.md).
 #: Masses in kg, stiffnesses in N/m, damping coefficients in N*s/m,
 #: velocity thresholds in m/s, gains dimensionless.
 DEFAULT_PARAMS: dict[str, Any] = {

@@ -57,3 +57,62 @@ def test_readme_links_the_outputs_table_and_lists_the_extras():
     for extra in ("dask", "parquet", "all"):
         assert f"'raildamp[{extra}]'" in readme
     assert "'.[test]'" in readme
+
+
+def test_the_changelog_starts_at_0_1_0_and_has_an_unreleased_section():
+    from raildamp._version import __version__
+
+    text = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    headings = re.findall(r"^## \[([^\]]+)\]", text, flags=re.M)
+    assert headings[0] == "Unreleased" and headings[-1] == "0.1.0"
+    assert __version__ in headings
+    assert "transmissibility_displacement_per_s2" in text
+
+
+#: Project notes that users do not have; nothing shipped may cite them.
+NOT_IN_THE_REPO = re.compile(r"spec §|spec section|peers(\.md)? §|domain\.md|vehicle\.md|"
+                             r"\.\./shared")
+#: Owned by the engine rewrite in progress (src/raildamp/control/); fixed there.
+KNOWN = {"src/raildamp/control/new_skyhook.py", "src/raildamp/control/new_displacement_velocity.py"}
+
+
+def _shipped_text_files():
+    for base in ("src", "docs", "examples", "benchmarks", "tests"):
+        for path in (ROOT / base).rglob("*"):
+            if path.suffix in (".py", ".md", ".toml") and "__pycache__" not in path.parts:
+                yield path
+    yield ROOT / "README.md"
+    yield ROOT / "CHANGELOG.md"
+
+
+def test_nothing_cites_documents_outside_the_repo():
+    bad = []
+    for path in _shipped_text_files():
+        rel = str(path.relative_to(ROOT))
+        if rel in KNOWN or rel == "tests/test_docs.py":
+            continue
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if NOT_IN_THE_REPO.search(line):
+                bad.append(f"{rel}:{n}: {line.strip()}")
+    assert bad == []
+
+
+def _headings(page: str) -> list[str]:
+    text = (ROOT / "docs" / page).read_text(encoding="utf-8")
+    return [h.strip().lower() for h in re.findall(r"^#+ (.+)$", text, flags=re.M)]
+
+
+def test_cited_docs_pages_and_sections_exist():
+    cite = re.compile(r"docs/([\w-]+\.md)(?:, \\?\"([A-Z][^\"\\\n]+)\\?\")?")
+    missing = []
+    for path in _shipped_text_files():
+        text = path.read_text(encoding="utf-8")
+        for page, section in cite.findall(text):
+            if not (ROOT / "docs" / page).is_file():
+                missing.append(f"{path.name}: docs/{page}")
+            elif section and not any(section.lower() in h for h in _headings(page)):
+                # a section may also be a bold paragraph title ("**At speed.**")
+                body = (ROOT / "docs" / page).read_text(encoding="utf-8")
+                if f"**{section}" not in body:
+                    missing.append(f"{path.name}: docs/{page} \"{section}\"")
+    assert missing == []
