@@ -474,3 +474,14 @@ def test_track_covers_the_ride():
     r = run_ride(["passive"], [90.0], duration=10.0, settle=2.0, seed=1)
     assert r.track.length_m >= 90.0 / 3.6 * 10.0
     assert math.isclose(r.settings["dt_s"], 1e-3)
+
+
+def test_ride_warns_when_the_ride_is_shorter_than_the_longest_wavelength(capsys):
+    code, _, err = _cli(["ride", "--law", "passive", "--speed-kmh", "40", "--duration", 8,
+                         "--settle", 2, "--seed", 1], capsys)
+    assert code == 0, err
+    assert ("warning: at 40 km/h the 8 s ride covers 88.89 m, less than the longest "
+            "wavelength 120 m") in err
+    code, _, err = _cli(["ride", "--law", "passive", "--speed-kmh", "200", "--duration", 8,
+                         "--settle", 2, "--seed", 1], capsys)
+    assert code == 0 and "warning" not in err

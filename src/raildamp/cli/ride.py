@@ -126,6 +126,12 @@ def run(args: argparse.Namespace) -> int:
         atomic_write_bytes(plot, figure)
 
     t = result.settings["track"]
+    shortest_m = float(speeds.min()) / 3.6 * args.duration
+    if shortest_m < hi:
+        print(f"warning: at {speeds.min():g} km/h the {args.duration:g} s ride covers "
+              f"{shortest_m:.4g} m, less than the longest wavelength {hi:g} m: the input "
+              f"misses part of the spectrum (a longer --duration or a smaller "
+              f"--wavelength-max)", file=sys.stderr)
     for key, info in result.selector_frequencies.items():
         print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
               file=sys.stderr)

@@ -15,20 +15,15 @@ from typing import Any
 
 from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, did_you_mean
-from .sets import DamperLimits, LawParameters, ParameterSet, VehicleParameters
+from .sets import PARAMETER_UNITS, DamperLimits, LawParameters, ParameterSet, VehicleParameters
 
 __all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "read_toml",
            "atomic_write_text"]
 
 _SECTIONS = {"vehicle": VehicleParameters, "damper": DamperLimits, "control": LawParameters}
 
-_UNITS = {
-    "carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m",
-    "secondary_damping": "N*s/m", "primary_stiffness": "N/m", "cmin": "N*s/m",
-    "cmax": "N*s/m", "csky": "N*s/m", "alpha": "-", "alpha_thresholds_m_s": "m/s",
-    "beta": "-", "beta_thresholds_m_s": "m/s", "fc_hz": "Hz", "fcn_hz": "Hz",
-    "cgnd": "N*s/m", "hybrid_weight": "-", "fsa_hz": "Hz",
-}
+#: Units for the comments of a saved file, in ASCII (``N*s/m``).
+_UNITS = {k: v.replace("·", "*") for k, v in PARAMETER_UNITS.items()}
 
 
 def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = None) -> ParameterSet:
