@@ -287,13 +287,13 @@ REFERENCE_MACHINE = ("a 2-core AMD EPYC (Zen 4, AVX-512) virtual machine at 2.60
 def targets_header(mach: dict, quick: bool) -> list[str]:
     """The lines before the targets: where they were set, and this machine and its load."""
     load = mach["load_average"]
-    busy = load[0] > 0.5 * mach["cores"]
+    busy = load[0] > mach["cores"]  # more runnable work than cores: the timings compete
     lines = [f"targets (set on the reference machine, {REFERENCE_MACHINE}; they are for "
              f"that machine, not for any):",
              f"  this machine: {mach['cpu']}, {mach['cores']} cores, {mach['isa']}, "
              f"{mach['threads']} threads, load average {' '.join(map(str, load))}"
-             + (f" (busy: another {load[0]:.1f} cores' worth of work competes, so a "
-                f"MISSED may be the load, not the engine)" if busy else "")]
+             + (f" (busy: more work than cores, so a MISSED may be the load, not the "
+                f"engine)" if busy else "")]
     if quick:
         lines.append("  --quick: the workloads are shortened; the W1 wall-time target applies "
                      "to the full run and is not shown")

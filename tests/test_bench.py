@@ -72,10 +72,10 @@ def test_targets_say_where_they_were_set_and_how_loaded_this_machine_is():
     import runner
 
     mach = {"cpu": "Some CPU", "cores": 4, "isa": "AVX2", "threads": 4,
-            "load_average": [3.5, 2.0, 1.0]}
+            "load_average": [5.5, 2.0, 1.0]}
     busy = "\n".join(runner.targets_header(mach, quick=True))
     assert "set on the reference machine" in busy and "AMD EPYC" in busy
-    assert "this machine: Some CPU, 4 cores" in busy and "load average 3.5 2.0 1.0" in busy
+    assert "this machine: Some CPU, 4 cores" in busy and "load average 5.5 2.0 1.0" in busy
     assert "busy" in busy and "--quick" in busy
     quiet = "\n".join(runner.targets_header({**mach, "load_average": [0.5, 0.5, 0.5]},
                                              quick=False))
