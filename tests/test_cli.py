@@ -115,3 +115,26 @@ def test_info_prints_frequencies_and_modes(capsys):
     code, out, _ = run_cli(capsys, "info")
     assert code == 0
     assert "1.5650 Hz" in out and "14.1641 Hz" in out and "1.5215 Hz" in out and "14.5693 Hz" in out
+
+
+def test_sweep_help_states_the_law_default_and_counts_are_singular(capsys):
+    assert main(["sweep", "--help"]) == 0
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "(default: all, the seven paper laws)" in help_text
+    assert "docs/outputs.md" in help_text and "spec §" not in help_text
+    code, out, err = run_cli(capsys, "sweep", "--law", "passive", "--freqs", "1.5",
+                             "--duration", "1")
+    assert code == 0 and "1 law × 1 frequency × 1 s" in err
+    assert "transmissibility_displacement_per_s2" in out.splitlines()[0]
+
+
+def test_help_texts_cite_nothing_outside_the_repo(capsys):
+    from raildamp.cli import _subcommand_modules
+
+    for name in _subcommand_modules():
+        assert main([name, "--help"]) == 0
+        text = capsys.readouterr().out
+        for absent in ("spec §", "peers §", "domain.md", "vehicle.md"):
+            assert absent not in text, name
+    assert main(["track", "--list"]) == 0
+    assert "domain.md" not in capsys.readouterr().out

@@ -109,7 +109,28 @@ def test_report_files_content(quick_out):
     text = (quick_out / "report.html").read_text("utf-8")
     assert '<table id="claims">' in text and '<table id="sensitivity">' in text
     assert text.count('src="data:image/png;base64,') == len(FIGURES)
-    assert "http://" not in text.replace("http://www.w3.org", "") and "https://" not in text
+    # offline: no external resource; the only external address is the paper's DOI, a link
+    doi = '<a href="https://doi.org/10.3390/app142411680">doi:10.3390/app142411680</a>'
+    assert doi in text
+    assert "http://" not in text.replace("http://www.w3.org", "")
+    assert "https://" not in text.replace(doi, "")
+    # the listed files are links, relative to the report's folder
+    assert '<a href="claims.json"><code>claims.json</code></a>' in text
+    assert '<a href="figures/fig8_transmissibility_mixed.png">' in text
+    # nothing cited that a reader does not have
+    for absent in ("spec §", "peers §", "domain.md", "vehicle.md"):
+        assert absent not in text
+    # the start-up transient explained beside Figs. 3, 6 and 8, with this run's numbers
+    assert text.count("The left edge is a start-up transient, not a resonance.") == 3
+    for fig in ("fig3", "fig6", "fig8"):
+        after = text.split(f'<figure id="{fig}">', 1)[1].split("<h3>", 1)[0]
+        assert "start-up transient" in after and "over the second half of each run" in after
+    # the 14.6 Hz magnitudes beside the damping figure
+    after = text.split('<figure id="damping">', 1)[1].split("<h2", 1)[0]
+    assert "How large these numbers are, and why." in after and "ζ = 0.0094 at cmin" in after
+    assert "RMS stroke" in after
+    # sign-only matches are shown distinctly
+    assert 'class="holds-sign"' in text and "yes (sign only)" in text
     md = (quick_out / "report.md").read_text("utf-8")
     assert "| id | claim | paper | ours | difference | holds | numbers used |" in md
     assert "Quick look" in md
@@ -138,7 +159,12 @@ def test_claims_table_in_the_report_matches_claims_markdown(quick_out):
     rows = {line.split(" | ")[0][2:]: line for line in table}
     for c in claims:
         assert c["id"] in rows
-        assert ("| yes |" if c["holds"] else "| no |") in rows[c["id"]]
+        verdict = "yes (sign only)" if c["sign_only"] else "yes" if c["holds"] else "no"
+        assert f"| {verdict} |" in rows[c["id"]]
+        assert c["sign_only"] == (c["holds"] and c["unit"] == "%" and c["difference"] is not None
+                                  and abs(c["difference"]) > 10)
+    # the quick run's sign-only claims: new SH vs SH and the paper's −7.37 %
+    assert {c["id"] for c in claims if c["sign_only"]} == {"3a", "3b", "6d"}
 
 
 # -- the study API ----------------------------------------------------------------------------
@@ -246,3 +272,21 @@ def test_claims_markdown_is_one_row_per_claim():
     lines = md.strip().splitlines()
     assert len(lines) == 2 + len(CLAIMS)
     assert "−" in md  # the paper's minus sign for reductions
+
+
+def test_claim_evidence_is_read_above_the_start_up_transient(quick_claims):
+    # quick runs (20 s) lift H(0.1 Hz) to about 2.5-2.7: the transient, not a resonance
+    numbers = quick_claims["2a"]["numbers"]
+    assert "carbody resonance peak (searched over 0.76–4.7 Hz" in numbers
+    assert "SH 2.407 at 1.4 Hz" in numbers and "at 0.1 Hz" not in numbers
+    for cid in ("4b", "6a"):
+        assert "below 0.76 Hz left out (the start-up transient dominates H there)" in \
+            quick_claims[cid]["numbers"]
+
+
+def test_resonance_floor_is_half_the_first_mode():
+    from raildamp.studies.claims import resonance_floor_hz
+
+    assert resonance_floor_hz(ParameterSet()) == pytest.approx(0.5 * 1.521, abs=5e-4)
+    heavy = ParameterSet().replace(carbody_mass=4 * 9308)  # first mode about halves
+    assert resonance_floor_hz(heavy) < 0.55 * resonance_floor_hz(ParameterSet())
