@@ -106,3 +106,4 @@ def test_study_figures_have_units_log_frequency_and_no_overlap():
     assert plots["cmax"][1].get_xlabel() == "cmax [N·s/m]"
     assert plots["cmax"][1].get_ylabel() == "transmissibility [-], mean over 1–14.6 Hz"
     assert plots["frequency"][1].get_yscale() == "log"
+    assert "cmax = 50000 N·s/m" in plots["carbody_mass"][1].get_title()

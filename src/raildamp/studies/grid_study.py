@@ -506,15 +506,24 @@ def metric_unit(name: str) -> str:
     return next((u for suffix, u in _SUFFIX_UNITS if name.endswith(suffix)), "-")
 
 
-def _variable_label(v: StudyVariable) -> str:
+def _unit_of(name: str) -> str:
+    """SI unit of a swept variable (``"-"``: dimensionless)."""
     from ..parameters import PARAMETER_UNITS
 
+    return "m" if name == "amplitude" else PARAMETER_UNITS.get(name, "-")
+
+
+def _unit_suffix(name: str) -> str:
+    unit = _unit_of(name)
+    return "" if unit == "-" else f" {unit}"
+
+
+def _variable_label(v: StudyVariable) -> str:
     if v.relative is not None:
         return f"{v.name} [factor of the base value]"
     if v.is_law:
         return "law"
-    unit = "m" if v.name == "amplitude" else PARAMETER_UNITS.get(v.name, "-")
-    return f"{v.name} [{unit}]"
+    return f"{v.name} [{_unit_of(v.name)}]"
 
 
 def study_plots(result: StudyResult) -> dict:
@@ -540,7 +549,8 @@ def study_plots(result: StudyResult) -> dict:
         return next(i for i, idx in combos.items() if idx == want)
 
     def note(skip: str | None) -> str:
-        parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}" for v in gv if v.name != skip]
+        parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}{_unit_suffix(v.name)}" for v in gv
+                 if v.name != skip]
         return ("others at " + ", ".join(parts)) if parts else ""
 
     unit = metric_unit(metric)
