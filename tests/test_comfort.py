@@ -1,4 +1,5 @@
-"""Ride comfort metrics (raildamp.metrics.comfort). Reference values: the standards of docs/ride-comfort.md (Sources)."""
+"""Ride comfort metrics (raildamp.metrics.comfort). Reference values: the standards of
+docs/ride-comfort.md (Sources)."""
 
 from __future__ import annotations
 

@@ -118,8 +118,8 @@ def test_user_law_example_runs_and_is_clipped():
 
 
 def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
-    # docs/readings.md, Known sensitivities: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089 between
-    # 0.062 at 6.4 Hz and 0.056 at 6.8 Hz); it stays at dt/2, so it is not numerical.
+    # docs/readings.md, Known sensitivities: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089
+    # between 0.062 at 6.4 Hz and 0.056 at 6.8 Hz); it stays at dt/2, so it is not numerical.
     freqs = [6.3, 6.6, 6.9]
     h = {dt: rd.simulate("dv", rd.SteppedSine(freqs), duration=100.0, dt=dt).transmissibility[0]
          for dt in (1e-3, 5e-4)}

@@ -8,8 +8,9 @@ from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
 from ._progress import progress_bar
 
-__all__ = ["plural", "number", "positive_number", "number_list", "positive_int", "add_parameter_options",
-           "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
+__all__ = ["plural", "number", "positive_number", "number_list", "positive_int",
+           "add_parameter_options", "add_frequency_options", "frequencies", "add_law_option",
+           "add_dask_options",
            "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
 
 

@@ -77,7 +77,8 @@ class Progress:
             self._start()
 
     def set_stage(self, description: str, note: str = "") -> None:
-        """Show another description (a new stage); the counts restart."""
+        """Show another description (a new stage); the counts restart. ``note`` is added to
+        the heartbeat lines from now on (e.g. the last finished stage)."""
         with self._lock:
             self.description = description
             self._done = self._total = None
@@ -87,11 +88,6 @@ class Progress:
         if self._bar is not None:
             self._bar.close()
             self._bar = None
-
-    def note(self, text: str) -> None:
-        """Text added to the next heartbeat lines (e.g. the last finished stage)."""
-        with self._lock:
-            self._note = text
 
     # -- output -----------------------------------------------------------------------------
     def line(self) -> str:

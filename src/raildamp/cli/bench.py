@@ -20,7 +20,8 @@ scenario-step, the ratio to each baseline, the parallel efficiency (1 thread aga
 and a roofline line; then import time, a first run with an empty compile cache, and the
 targets, with this machine and its load beside them: the targets were set on the reference
 machine of docs/performance.md (2-core AMD EPYC, Zen 4), and a slower or loaded machine
-misses them without anything being wrong. Needs the source checkout (the suite lives in benchmarks/, next to src/).
+misses them without anything being wrong. Needs the source checkout (the suite lives in
+benchmarks/, next to src/).
 
 example: raildamp bench --quick
 """

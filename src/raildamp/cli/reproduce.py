@@ -95,12 +95,13 @@ def run(args: argparse.Namespace) -> int:
     held = sum(c.holds for c in claims)
     width = max(len(c.statement) for c in claims)
     for c in claims:
+        verdict = ("holds (sign only)" if c.sign_only else "holds") if c.holds else "DOES NOT HOLD"
         print(f"{c.id:<3} {c.statement:<{width}}  paper {paper_text(c):>16}  ours "
-              f"{ours_text(c):>16}  "
-              f"{('holds (sign only)' if c.sign_only else 'holds') if c.holds else 'DOES NOT HOLD'}")
+              f"{ours_text(c):>16}  {verdict}")
     fc, fcn = repro.params.control.fc_hz, repro.params.control.fcn_hz
     sign_only = sum(c.sign_only for c in claims)
     print(f"{held} of {len(claims)} claims hold"
-          + (f" ({sign_only} by sign only)" if sign_only else "") + f" (fc = {fc:.3f} Hz, fcn = {fcn:.3f} Hz); report: "
-          f"{out / 'report.html'} ({time.perf_counter() - t0:.1f} s)")
+          + (f" ({sign_only} by sign only)" if sign_only else "")
+          + f" (fc = {fc:.3f} Hz, fcn = {fcn:.3f} Hz); report: {out / 'report.html'} "
+          f"({time.perf_counter() - t0:.1f} s)")
     return 0

@@ -135,8 +135,10 @@ def run(args: argparse.Namespace) -> int:
     for key, info in result.selector_frequencies.items():
         print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
               file=sys.stderr)
-    origin = (f"measured, band-limited to λ {lo:g}-{hi:g} m" if t["track_method"] == "measured" else
-              f"{t['track_method']}, seed {t['track_seed']}, λ {lo:g}-{hi:g} m")
+    if t["track_method"] == "measured":
+        origin = f"measured, band-limited to λ {lo:g}-{hi:g} m"
+    else:
+        origin = f"{t['track_method']}, seed {t['track_seed']}, λ {lo:g}-{hi:g} m"
     print(f"track {t['track_spectrum'] or args.track} ({origin}, rms "
           f"{t['track_rms_m'] * 1e3:.3g} mm over {t['track_length_m']:.6g} m)", file=sys.stderr)
     if len(laws) > 1:

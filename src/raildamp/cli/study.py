@@ -46,14 +46,15 @@ def run(args: argparse.Namespace) -> int:
         _require_pyarrow()
     out = args.out or f"study-{config.name}"
     n_laws = len(config.law_values)
+    n_freqs = plural(len(config.frequency_hz), "frequency", "frequencies")
     print(f"study {config.name}: {plural(len(groups), 'scenario group')} × "
-          f"{plural(n_laws, 'law')} × {plural(len(config.frequency_hz), 'frequency', 'frequencies')}"
-          f" × {config.simulation['duration']:g} s "
+          f"{plural(n_laws, 'law')} × {n_freqs} × {config.simulation['duration']:g} s "
           f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
             progress_bar("study", unit="groups") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot, parquet=True if args.parquet else None)
     files = f"{out}/results.csv" + (f", {out}/results.parquet" if result.parquet else "")
-    print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}", file=sys.stderr)
+    print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}",
+          file=sys.stderr)
     return 0

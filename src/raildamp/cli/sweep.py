@@ -17,8 +17,8 @@ Stepped-sine sweep: one run per frequency with yw = A·sin(2πft) from rest, met
 run (the protocol of Shiao & Huynh 2024, Sec. 3; see docs/readings.md). Without --law, the
 seven paper laws. Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
-(.csv or .json); every column is in docs/outputs.md. Mixed laws without --fc/--fcn get them from the crossover of their
-component laws, reported on stderr.
+(.csv or .json); every column is in docs/outputs.md. Mixed laws without --fc/--fcn get them
+from the crossover of their component laws, reported on stderr.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
 """

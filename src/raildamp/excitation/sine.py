@@ -34,7 +34,8 @@ def frequency_grid(fmin_hz: float, fmax_hz: float, count: int, *, log: bool = Fa
 class SteppedSine:
     """One run per frequency with ``yw(t) = A·sin(2π f t)``, at rest at ``t = 0``.
 
-    This is the paper's protocol (Shiao & Huynh 2024, Sec. 2.2): 0.1–20 Hz, ``A = 5 mm``, 100 s per frequency.
+    This is the paper's protocol (Shiao & Huynh 2024, Sec. 2.2): 0.1–20 Hz, ``A = 5 mm``, 100 s
+    per frequency.
 
     Parameters
     ----------

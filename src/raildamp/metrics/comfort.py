@@ -111,8 +111,8 @@ _DESIGNS = ("matched", "bilinear")
 def weighting_parameters(name: str, *, wb_variant: str = "iso8041") -> WeightingParameters:
     """Parameters of weighting ``name`` (``"wd"``, ``"wk"``, ``"wb"``, ... ; case-free).
 
-    ``wb_variant`` (``"iso8041"`` or ``"en12299_impl"``, docs/ride-comfort.md, "W_b ambiguity") selects the W_b
-    set; it is validated for every weighting and only used for ``"wb"``.
+    ``wb_variant`` (``"iso8041"`` or ``"en12299_impl"``, docs/ride-comfort.md, "W_b ambiguity")
+    selects the W_b set; it is validated for every weighting and only used for ``"wb"``.
     """
     if wb_variant not in _WB:
         raise did_you_mean(wb_variant, WB_VARIANTS, what="wb_variant")
@@ -331,7 +331,9 @@ class EN12299LateralResult:
 
 def en12299_lateral(acceleration_m_s2, fs_hz: float, *, window_s: float = 5.0,
                     overlap: float = 0.0, discard_s: float = 0.0) -> EN12299LateralResult:
-    """Cc_y, a_YP95 and the lateral-only N_MV term of EN 12299:2009 (docs/ride-comfort.md, "EN 12299, lateral").
+    """Cc_y, a_YP95 and the lateral-only N_MV term of EN 12299:2009.
+
+    See docs/ride-comfort.md, "EN 12299, lateral".
 
     Parameters
     ----------
@@ -399,7 +401,8 @@ def sperling_b(frequency_hz, *, direction: str):
     """Sperling weighting B(f): B_v (vertical), B_h = 1.25·B_v (lateral).
 
     B_v = 0.588·sqrt[(1.911 f² + (0.25 f²)²) / ((1 − 0.277 f²)² + (1.563 f − 0.0368 f³)²)],
-    with 0.277 (not 0.2777) as in tobias-bettinger/comfpy ``filters.py`` (docs/ride-comfort.md, Sources).
+    with 0.277 (not 0.2777) as in tobias-bettinger/comfpy ``filters.py`` (docs/ride-comfort.md,
+    Sources).
     """
     _check_direction(direction)
     f = np.asarray(frequency_hz, dtype=float)

@@ -10,9 +10,9 @@ __all__ = ["acceleration_transmissibility", "percentage_change"]
 def acceleration_transmissibility(sum_output_sq, sum_input_sq) -> np.ndarray:
     """``H = sqrt(Σ ÿ1² / Σ u²)`` over the same samples.
 
-    With ``u = ÿw`` (raildamp's default reading of Eq. 2, docs/readings.md) ``H`` is dimensionless and equals
-    ``RMS(ÿ1)/RMS(ÿw)``; with ``u = yw`` (the literal reading) it is in s⁻². Zero input
-    gives NaN.
+    With ``u = ÿw`` (raildamp's default reading of Eq. 2, docs/readings.md) ``H`` is
+    dimensionless and equals ``RMS(ÿ1)/RMS(ÿw)``; with ``u = yw`` (the literal reading) it
+    is in s⁻². Zero input gives NaN.
     """
     num = np.asarray(sum_output_sq, dtype=float)
     den = np.asarray(sum_input_sq, dtype=float)

@@ -43,7 +43,8 @@ def provenance(**extra: Any) -> dict[str, Any]:
 CSV_COLUMNS = ("law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
                "rms_acceleration_m_s2", "transmissibility")
 EXTRA_COLUMNS = ("transmissibility_displacement_per_s2", "peak_displacement_m",
-                 "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m", "rms_force_n",
+                 "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m",
+                 "rms_force_n",
                  "energy_j", "share_cmin", "share_cmax")
 
 

@@ -34,9 +34,10 @@ A variable is any field of the parameter set (vehicle, damper or control, e.g.
 :func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
 selector frequencies computed from their crossover under that group's parameters unless
 set), run here or as one task on a Dask worker. The table has one row per group, law and
-frequency (``results.csv``, and ``results.parquet`` when pyarrow is installed); ``plots/<variable>.png`` shows the
-metric's band mean against each variable, the other variables held at their reference
-(base) value; ``plots/frequency.png`` the metric against frequency at the reference.
+frequency (``results.csv``, and ``results.parquet`` when pyarrow is installed);
+``plots/<variable>.png`` shows the metric's band mean against each variable, the other
+variables held at their reference (base) value; ``plots/frequency.png`` the metric against
+frequency at the reference.
 """
 
 from __future__ import annotations
