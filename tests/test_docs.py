@@ -93,6 +93,8 @@ def test_nothing_cites_documents_outside_the_repo():
             continue
         for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             if NOT_IN_THE_REPO.search(line):
+                if rel.startswith("tests/") and ("not in" in line or "absent" in line):
+                    continue  # a test asserting that the text is absent
                 bad.append(f"{rel}:{n}: {line.strip()}")
     assert bad == []
 
