@@ -15,16 +15,17 @@ from __future__ import annotations
 
 import hashlib
 import os
+import types
 from pathlib import Path
 
 import numba
 
-__all__ = ["jit", "parallel_jit", "prange", "numba", "cache_dir"]
+__all__ = ["jit", "parallel_jit", "prange", "numba", "cache_dir", "rebind"]
 
 prange = numba.prange
 
 _PACKAGE = Path(__file__).resolve().parent
-_COMPILED_PACKAGES = ("control", "simulate")
+_COMPILED_PACKAGES = ("control", "simulate", "models", "dampers", "sensors")
 
 
 def _source_hash() -> str:
@@ -59,3 +60,18 @@ def jit(func=None, **options):
 def parallel_jit(func=None, **options):
     """:func:`jit` with ``parallel=True`` for the batched kernels."""
     return jit(func, parallel=True, **options)
+
+
+def rebind(func, name=None, **replacements):
+    """A copy of a (jitted) function's Python code with some globals replaced and a new
+    ``__qualname__`` (which names its files in numba's on-disk cache): how the engine
+    specialises one template per law, model, damper and sensor chain, and how a law makes
+    a variant of itself (e.g. a shorter region search)."""
+    py = getattr(func, "py_func", func)
+    glb = dict(py.__globals__)
+    glb.update(replacements)
+    new = types.FunctionType(py.__code__, glb, name or py.__name__, py.__defaults__,
+                             py.__closure__)
+    new.__qualname__ = name or py.__qualname__
+    new.__doc__ = py.__doc__
+    return new

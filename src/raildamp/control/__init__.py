@@ -38,3 +38,4 @@ from .base import (
     pack_parameters as pack_parameters,
 )
 from .user import UserLaw as UserLaw
+from .vector import VectorLaw as VectorLaw

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..parameters import MAX_REGIONS
-from .._jit import jit
+from .._jit import jit, rebind
 
 P_CMIN = 0  #: N·s/m
 P_CMAX = 1  #: N·s/m
@@ -106,6 +106,18 @@ def scaled_region_gain5(speed, p, gains_index, thresholds_index, scale):
 
 #: Region count up to which :func:`scaled_region_gain5` may replace the general one.
 FEW_REGIONS = 5
+
+
+def few_regions_variant(func, **replacements):
+    """``func`` (a law kernel, or a helper of one) with :func:`scaled_region_gain5` in place
+    of :func:`scaled_region_gain`, and any other ``replacements`` of its globals: the law's
+    own code, compiled (and cached) under the name ``<name>_r5``."""
+    import numba
+
+    name = getattr(func, "py_func", func).__name__
+    py = rebind(func, f"{name}_r{FEW_REGIONS}", scaled_region_gain=scaled_region_gain5,
+                **replacements)
+    return py if numba.config.DISABLE_JIT else jit(py, forceinline=True)
 
 assert MAX_REGIONS == 8, "region_gain is written out for 8 regions"
 

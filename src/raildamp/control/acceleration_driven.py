@@ -27,7 +27,8 @@ def add_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="add", label="ADD", law_id=9, kernel=add_damping, parameters=(),
+    name="add", label="ADD", law_id=9, kernel=add_damping, parameters=(), cost_ns=5.0,
+    uses_acceleration=True,
     equation="c = cmax if ÿ1·vr > 0 else cmin",
     references=("Savaresi, Silani & Bittanti (2005), J. Dyn. Syst. Meas. Control 127(2) 218–229",),
 ))

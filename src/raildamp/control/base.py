@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -17,9 +17,33 @@ from ..errors import ParameterError, did_you_mean
 from ..parameters import MAX_REGIONS, ParameterSet
 from . import _layout as L
 
-__all__ = ["ControlLaw", "register", "get_law", "list_laws", "pack_parameters", "PAPER_LAWS"]
+__all__ = ["Law", "ControlLaw", "register", "get_law", "law_by_id", "list_laws", "pack_parameters",
+           "PAPER_LAWS"]
 
 _REGISTRY: dict[str, "ControlLaw"] = {}
+_BY_ID: dict[int, "ControlLaw"] = {}
+_VARIANTS: dict[str, tuple] = {}
+
+
+@runtime_checkable
+class Law(Protocol):
+    """What the engine needs of a law, built-in (:class:`ControlLaw`) or user-written
+    (:class:`~raildamp.control.UserLaw`): a scalar numba kernel
+    ``c = kernel(d, vr, v_body, a_body, p)`` run on each damper from that damper's own
+    measured signals, and the vector ``p`` it reads."""
+
+    name: str
+    label: str
+    law_id: int
+    kernel: Callable
+    uses_acceleration: bool
+    components: tuple[str, str] | None
+    selector: str | None
+
+    @property
+    def semi_active(self) -> bool: ...
+
+    def pack(self, params: ParameterSet) -> np.ndarray: ...
 
 #: The seven laws of the paper, in its order (CLI ``--law all``).
 PAPER_LAWS = ("passive", "sh", "dv", "sh-dv", "new-sh", "new-dv", "new-sh-dv")
@@ -50,6 +74,22 @@ class ControlLaw:
         For a mixed law: (law used when the selector is negative, law used otherwise).
     selector : str, optional
         For a mixed law: the :class:`LawParameters` field holding its selector frequency.
+    uses_acceleration : bool
+        Whether the coefficient depends on ``a_body`` (the engine otherwise reuses the
+        law's end-of-step value at the next step's start).
+    region_schedules : bool
+        Whether the law reads the velocity-region schedules (α, β): the engine then runs
+        :attr:`few_regions` for schedules of at most ``FEW_REGIONS`` regions.
+    split : (callable, callable), optional
+        For a selector law, ``(parts, select)``: ``parts(d, vr, v_body, p)`` gives the two
+        coefficients, ``select(v_body, a_body, p)`` is True for the first; the law equals
+        ``parts[0] if select else parts[1]``, and the engine evaluates the parts once per
+        state and selects with the acceleration before and after a step.
+    few_regions : callable, optional
+        ``few_regions() -> (kernel, split)``: the law's own code with the 5-slot region
+        search (``_layout.scaled_region_gain5``) in place of the 8-slot one.
+    cost_ns : float
+        Rough cost of a scenario-step on one core [ns], to hand out expensive blocks first.
     """
 
     name: str
@@ -61,6 +101,24 @@ class ControlLaw:
     references: tuple[str, ...]
     components: tuple[str, str] | None = None
     selector: str | None = None
+    uses_acceleration: bool = False
+    region_schedules: bool = False
+    split: tuple[Callable, Callable] | None = field(default=None, repr=False)
+    few_regions: Callable[[], tuple] | None = field(default=None, repr=False)
+    cost_ns: float = 10.0
+
+    def pack(self, params: ParameterSet) -> np.ndarray:
+        """The packed parameter vector the kernels read (see :func:`pack_parameters`)."""
+        return pack_parameters(self, params)
+
+    def variant(self, regions: int) -> tuple[Callable, tuple | None]:
+        """``(kernel, split)`` for schedules of ``regions`` regions: the 5-slot variant
+        (made once) when the law has one and the schedules fit, else the law itself."""
+        if self.few_regions is not None and regions <= L.FEW_REGIONS:
+            if self.name not in _VARIANTS:
+                _VARIANTS[self.name] = self.few_regions()
+            return _VARIANTS[self.name]
+        return self.kernel, self.split
 
     @property
     def semi_active(self) -> bool:
@@ -77,7 +135,13 @@ def register(law: ControlLaw) -> ControlLaw:
     if law.name in _REGISTRY or any(l.law_id == law.law_id for l in _REGISTRY.values()):
         raise ValueError(f"law {law.name!r} (id {law.law_id}) registered twice")
     _REGISTRY[law.name] = law
+    _BY_ID[law.law_id] = law
     return law
+
+
+def law_by_id(law_id: int) -> "ControlLaw":
+    """The registered built-in law with id ``law_id`` (what a compiled block runs)."""
+    return _BY_ID[int(law_id)]
 
 
 def get_law(name: str | ControlLaw) -> ControlLaw:

@@ -41,7 +41,7 @@ def dv_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="dv", label="DV", law_id=2, kernel=dv_damping, parameters=("secondary_stiffness",),
+    name="dv", label="DV", law_id=2, cost_ns=6.0, kernel=dv_damping, parameters=("secondary_stiffness",),
     equation="c = clip(−ks·d/vr) if d·vr < 0 else cmin",
     references=("Shiao & Huynh (2024), Eq. 5 (after Yang et al., their ref. [8])",),
 ))

@@ -29,7 +29,7 @@ def groundhook_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="gh", label="GH", law_id=7, kernel=groundhook_damping, parameters=("cgnd",),
+    name="gh", label="GH", law_id=7, cost_ns=6.0, kernel=groundhook_damping, parameters=("cgnd",),
     equation="c = clip(−cgnd·ẏ2/vr) if −ẏ2·vr ≥ 0 else cmin",
     references=("Valášek, Novák, Šika & Vaculín (1997), Veh. Syst. Dyn. 27 289–303",),
 ))

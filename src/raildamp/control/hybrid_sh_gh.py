@@ -32,7 +32,7 @@ def sh_gh_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="sh-gh", label="hybrid SH–GH", law_id=8, kernel=sh_gh_damping,
+    name="sh-gh", label="hybrid SH–GH", law_id=8, cost_ns=7.0, kernel=sh_gh_damping,
     parameters=("csky", "hybrid_weight"),
     equation="c = clip(csky·[w·σsky + (1−w)·σgnd]/vr)",
     references=("Goncalves & Ahmadian (2003), Shock and Vibration 10(1) 59–69",),

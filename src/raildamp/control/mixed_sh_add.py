@@ -30,7 +30,7 @@ def sh_add_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="sh-add", label="mixed SH–ADD", law_id=10, kernel=sh_add_damping,
+    name="sh-add", label="mixed SH–ADD", law_id=10, cost_ns=6.0, uses_acceleration=True, kernel=sh_add_damping,
     parameters=("fsa_hz",),
     equation="SH on–off if ÿ1² ≤ (2π·fsa)²·ẏ1², else ADD on–off",
     references=("Savaresi & Spelta (2007), J. Dyn. Syst. Meas. Control 129(4) 382–392",),

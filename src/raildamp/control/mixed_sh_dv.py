@@ -48,7 +48,8 @@ def sh_dv_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="sh-dv", label="mixed SH–DV", law_id=3, kernel=sh_dv_damping,
+    name="sh-dv", label="mixed SH–DV", law_id=3, cost_ns=8.5, uses_acceleration=True,
+    split=(sh_dv_parts, sh_dv_select), kernel=sh_dv_damping,
     parameters=("csky", "secondary_stiffness", "fc_hz"),
     equation="FS = ÿ1² − (2π·fc)²·ẏ1²; FS < 0 → SH, else DV",
     references=("Shiao & Huynh (2024), Eq. 6",), components=("sh", "dv"), selector="fc_hz",

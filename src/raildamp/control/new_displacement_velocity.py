@@ -1,7 +1,8 @@
 """New displacement–velocity control with velocity-region coefficients (paper Eq. 9–10)."""
 
 from .._jit import jit
-from ._layout import P_BETA, P_CMAX, P_CMIN, P_KS, P_L, scaled_region_gain
+from ._layout import (P_BETA, P_CMAX, P_CMIN, P_KS, P_L, few_regions_variant,
+                      scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_gain
 
@@ -26,7 +27,8 @@ def new_dv_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="new-dv", label="new DV", law_id=5, kernel=new_dv_damping,
+    name="new-dv", label="new DV", law_id=5, cost_ns=8.5, region_schedules=True,
+    few_regions=lambda: (few_regions_variant(new_dv_damping), None), kernel=new_dv_damping,
     parameters=("secondary_stiffness", "beta", "beta_thresholds_m_s"),
     equation="c = clip(−β(|ẏ1|)·ks·d/vr) if d·vr < 0 else cmin",
     references=("Shiao & Huynh (2024), Eq. 9–10, Fig. 5",),

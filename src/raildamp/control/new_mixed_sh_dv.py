@@ -2,7 +2,7 @@
 
 from .._jit import jit
 from ._layout import (P_ALPHA, P_BETA, P_CMAX, P_CMIN, P_CSKY, P_KS, P_L, P_OMEGA_SEL, P_T,
-                      ratio_or_cmin, scaled_region_gain)
+                      few_regions_variant, ratio_or_cmin, scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_terms
 from .new_displacement_velocity import new_dv_damping
@@ -51,8 +51,19 @@ def new_sh_dv_damping(d, vr, v_body, a_body, p):
     return ratio_or_cmin(numerator, vr, on, p[P_CMIN], p[P_CMAX])
 
 
+def _few_regions():
+    """The law and its parts with the 5-slot region search (the component laws' variants
+    inside the parts)."""
+    sh = few_regions_variant(new_skyhook_damping)
+    dv = few_regions_variant(new_dv_damping)
+    parts = few_regions_variant(new_sh_dv_parts, new_skyhook_damping=sh, new_dv_damping=dv)
+    return few_regions_variant(new_sh_dv_damping), (parts, new_sh_dv_select)
+
+
 LAW = register(ControlLaw(
     name="new-sh-dv", label="new mixed SH–DV", law_id=6, kernel=new_sh_dv_damping,
+    cost_ns=12.0, uses_acceleration=True, region_schedules=True,
+    split=(new_sh_dv_parts, new_sh_dv_select), few_regions=_few_regions,
     parameters=("csky", "alpha", "alpha_thresholds_m_s", "secondary_stiffness", "beta",
                 "beta_thresholds_m_s", "fcn_hz"),
     equation="FSn = ÿ1² − (2π·fcn)²·ẏ1²; FSn < 0 → new SH, else new DV",

@@ -1,7 +1,8 @@
 """New skyhook control with velocity-region contribution coefficients (paper Eq. 7–8)."""
 
 from .._jit import jit
-from ._layout import P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, scaled_region_gain
+from ._layout import (P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, few_regions_variant,
+                      scaled_region_gain)
 from .base import ControlLaw, register
 from .skyhook import skyhook_gain
 
@@ -28,7 +29,8 @@ def new_skyhook_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="new-sh", label="new SH", law_id=4, kernel=new_skyhook_damping,
+    name="new-sh", label="new SH", law_id=4, cost_ns=8.5, region_schedules=True,
+    few_regions=lambda: (few_regions_variant(new_skyhook_damping), None), kernel=new_skyhook_damping,
     parameters=("csky", "alpha", "alpha_thresholds_m_s"),
     equation="c = clip(α(|ẏ1|)·csky·ẏ1/vr) if ẏ1·vr ≥ 0 else cmin",
     references=("Shiao & Huynh (2024), Eq. 7–8, Fig. 2",),

@@ -16,7 +16,7 @@ def passive_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="passive", label="passive", law_id=0, kernel=passive_damping,
+    name="passive", label="passive", law_id=0, cost_ns=4.0, kernel=passive_damping,
     parameters=("secondary_damping",), equation="c = cs",
     references=("Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1",),
 ))

@@ -39,7 +39,7 @@ def skyhook_damping(d, vr, v_body, a_body, p):
 
 
 LAW = register(ControlLaw(
-    name="sh", label="SH", law_id=1, kernel=skyhook_damping, parameters=("csky",),
+    name="sh", label="SH", law_id=1, cost_ns=6.0, kernel=skyhook_damping, parameters=("csky",),
     equation="c = clip(csky·ẏ1/vr) if ẏ1·vr ≥ 0 else cmin",
     references=("Karnopp, Crosby & Harwood (1974), J. Eng. Ind. 96(2) 619–626",
                 "Shiao & Huynh (2024), Eq. 4"),

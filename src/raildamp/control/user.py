@@ -60,6 +60,7 @@ class UserLaw:
             object.__setattr__(self, "label", self.name)
 
     semi_active = True
+    uses_acceleration = True  #: a user law may read ``a_body``: never reuse its end value
     components = None
     selector = None
     law_id = -1

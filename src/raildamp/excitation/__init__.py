@@ -5,6 +5,7 @@ Harmonic inputs (:class:`SteppedSine`, :class:`Chirp`), arbitrary histories
 synthesis at speed (:func:`synthesize_irregularity`).
 """
 
+from .base import Excitation as Excitation, PackedExcitation as PackedExcitation
 from .sampled import SampledInput as SampledInput
 from .sine import Chirp as Chirp, SteppedSine as SteppedSine, frequency_grid as frequency_grid
 from .spectra import get_spectrum as get_spectrum, list_spectra as list_spectra

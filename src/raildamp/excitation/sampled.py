@@ -8,11 +8,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..errors import ParameterError
-from .base import PackedExcitation
+from .base import EXC_SAMPLED, PackedExcitation
 
 __all__ = ["SampledInput"]
-
-_EXC_SAMPLED = 2
 
 
 @dataclass(frozen=True)
@@ -77,5 +75,5 @@ class SampledInput:
                 raise ParameterError(f"input signal {i} must return finite values, one per time")
             inputs[i] = values
         n = self.n_cases
-        return PackedExcitation(np.full(n, _EXC_SAMPLED, dtype=np.int64), np.zeros((n, 4)),
+        return PackedExcitation(np.full(n, EXC_SAMPLED, dtype=np.int64), np.zeros((n, 4)),
                                 np.arange(n, dtype=np.int64), inputs)

@@ -8,11 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from .base import PackedExcitation
+from .base import EXC_CHIRP, EXC_SINE, PackedExcitation
 
 __all__ = ["SteppedSine", "Chirp", "frequency_grid"]
-
-_EXC_SINE, _EXC_CHIRP = 0, 1
 
 
 def frequency_grid(fmin_hz: float, fmax_hz: float, count: int, *, log: bool = False) -> np.ndarray:
@@ -84,7 +82,7 @@ class SteppedSine:
         params = np.zeros((n, 4))
         params[:, 0] = self.amplitude
         params[:, 1] = self.frequency_hz
-        return PackedExcitation(np.full(n, _EXC_SINE, dtype=np.int64), params,
+        return PackedExcitation(np.full(n, EXC_SINE, dtype=np.int64), params,
                                 np.zeros(n, dtype=np.int64), np.zeros((1, 1)))
 
 
@@ -126,5 +124,5 @@ class Chirp:
     def pack(self, *, dt: float, n_steps: int, k_offset: int) -> PackedExcitation:
         duration = self.sweep_duration or (k_offset + n_steps) * dt
         params = np.array([[self.amplitude, self.f_start_hz, self.f_end_hz, duration]])
-        return PackedExcitation(np.array([_EXC_CHIRP], dtype=np.int64), params,
+        return PackedExcitation(np.array([EXC_CHIRP], dtype=np.int64), params,
                                 np.zeros(1, dtype=np.int64), np.zeros((1, 1)))

@@ -1,3 +1,14 @@
-"""Vehicle models: what moves (the numbers live in :mod:`raildamp.parameters`)."""
+"""Vehicle models: what moves (the numbers live in :mod:`raildamp.parameters`).
 
-from .quarter_lateral import Mode as Mode, QuarterLateralModel as QuarterLateralModel
+A model implements :class:`VehicleModel` (see :mod:`raildamp.models.base`); the built-in
+one is ``quarter-lateral``; ``load_model_file`` registers the models of a Python file.
+"""
+
+from .base import DEFAULT_MODEL as DEFAULT_MODEL, DamperSite as DamperSite
+from .base import LinearModel as LinearModel, Mode as Mode, Signal as Signal
+from .base import TrackInput as TrackInput, VehicleModel as VehicleModel
+from .base import get_model as get_model, list_models as list_models
+from .base import load_model_file as load_model_file, register_model as register_model
+from .quarter_lateral import QUARTER_LATERAL as QUARTER_LATERAL
+from .quarter_lateral import QuarterLateral as QuarterLateral
+from .quarter_lateral import QuarterLateralModel as QuarterLateralModel

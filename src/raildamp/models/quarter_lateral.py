@@ -17,19 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._jit import jit
 from ..parameters import VehicleParameters
+from .base import LinearModel, Mode, Signal, TrackInput, DamperSite, VehicleModel, register_model
 
-__all__ = ["QuarterLateralModel", "Mode"]
-
-
-@dataclass(frozen=True)
-class Mode:
-    """One mode of the linear model: damped natural frequency, damping ratio, shape."""
-
-    frequency_hz: float
-    undamped_frequency_hz: float
-    damping_ratio: float
-    shape: tuple[float, float]  #: (carbody, bogie) displacement amplitudes, max-normalised
+__all__ = ["QuarterLateralModel", "QuarterLateral", "Mode", "QUARTER_LATERAL"]
 
 
 @dataclass(frozen=True)
@@ -140,3 +132,71 @@ class QuarterLateralModel:
         y1_over_y2 = z / (mc * s**2 + z)
         y2_over_yw = kp / (mb * s**2 + z + kp - z * y1_over_y2)
         return y1_over_y2 * y2_over_yw
+
+
+# -- the model as the engine runs it --------------------------------------------------------
+# p = (mc, mb, ks, kp); q = (y1, y2); one input yw; one damper across (y1, y2)
+
+@jit(forceinline=True)
+def quarter_accelerations(q, qd, u, ud, force, p, qdd):
+    """Eq. 1: ``ÿ1 = −(ks·d + F)/mc``, ``ÿ2 = (ks·d + F − kp·(y2 − yw))/mb``, ``d = y1 − y2``."""
+    f = p[2] * (q[0] - q[1]) + force[0]
+    qdd[0] = -f / p[0]
+    qdd[1] = (f - p[3] * (q[1] - u[0])) / p[1]
+
+
+@jit(forceinline=True)
+def quarter_outputs(q, qd, qdd, u, ud, force, p, out):
+    """``(y1, ẏ1, ÿ1, y2, ẏ2, yw)``: the history signals of the paper's model."""
+    out[0] = q[0]
+    out[1] = qd[0]
+    out[2] = qdd[0]
+    out[3] = q[1]
+    out[4] = qd[1]
+    out[5] = u[0]
+
+
+class QuarterLateral(VehicleModel):
+    """The 2-DOF lateral quarter vehicle of Shiao & Huynh (2024), Eq. 1 and Table 1.
+
+    Coordinates ``(y1, y2)``: carbody and bogie lateral displacement [m]; one track input
+    ``yw`` under the bogie's primary spring; one damper, the secondary lateral MR damper
+    between carbody and bogie, read by the laws from the carbody above it. Parameters
+    from :class:`~raildamp.parameters.VehicleParameters` (``mc, mb, ks, kp``).
+    """
+
+    name = "quarter-lateral"
+    description = ("2-DOF lateral quarter vehicle: carbody y1 on the secondary suspension "
+                   "over bogie y2 on the primary spring (Shiao & Huynh 2024, Eq. 1)")
+    coordinates = (Signal("y1", "m", "carbody lateral displacement"),
+                   Signal("y2", "m", "bogie lateral displacement"))
+    inputs = (TrackInput("yw", 0.0, "wheel/rail lateral displacement under the bogie"),)
+    dampers = (DamperSite("secondary", "secondary lateral damper, carbody–bogie"),)
+    output_signals = (Signal("y1_m", "m", "carbody lateral displacement"),
+                      Signal("v1_m_s", "m/s", "carbody lateral velocity"),
+                      Signal("a1_m_s2", "m/s²", "carbody lateral acceleration"),
+                      Signal("y2_m", "m", "bogie lateral displacement"),
+                      Signal("v2_m_s", "m/s", "bogie lateral velocity"),
+                      Signal("yw_m", "m", "track input"))
+    reference_outputs = ("y1_m", "v1_m_s", "a1_m_s2")
+    accelerations = quarter_accelerations
+    outputs = quarter_outputs
+    builtin = True
+
+    def pack(self, params) -> np.ndarray:
+        v = params.vehicle
+        return np.array([v.carbody_mass, v.bogie_mass, v.secondary_stiffness,
+                         v.primary_stiffness])
+
+    def damper_geometry(self, params):
+        return np.array([[1.0, -1.0]]), np.array([[1.0, 0.0]])
+
+    def linear_parts(self, params) -> LinearModel:
+        lin = QuarterLateralModel(params.vehicle)
+        kp = params.vehicle.primary_stiffness
+        return LinearModel(lin.mass_matrix(), np.zeros((2, 2)), lin.stiffness_matrix(),
+                           np.array([[0.0], [kp]]), np.zeros((2, 1)), ("y1", "y2"))
+
+
+#: The registered instance (``--model quarter-lateral``, the default).
+QUARTER_LATERAL = register_model(QuarterLateral())

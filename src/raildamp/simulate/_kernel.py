@@ -54,9 +54,11 @@ from numba import types as nbtypes
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from ..control._dispatch import LAW_KERNELS, REGION_LAWS, SPLIT_LAWS, USES_ACCELERATION
 from ..control._layout import FEW_REGIONS, N_PACKED, P_N_ALPHA, P_N_BETA
-from .._jit import jit
+from ..control.base import law_by_id
+from ..excitation.base import EXC_CHIRP, EXC_SAMPLED, EXC_SINE
+from .._jit import jit, rebind as _rebind
+from .batch import KernelBatch
 
 # -- status codes ------------------------------------------------------------------------
 STATUS_OK = 0
@@ -65,10 +67,7 @@ STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded DIVERGENCE_BOUND
 DIVERGENCE_BOUND = 1.0e6  #: |y| [m] or |ẏ| [m/s] above which a scenario counts as diverged
 ACCELERATION_BOUND = 1.0e12  #: |ÿ1| [m/s²] above which a scenario counts as diverged
 
-# -- excitation kinds ----------------------------------------------------------------------
-EXC_SINE = 0  #: yw = A·sin(2π f t); params (A, f, -, -)
-EXC_CHIRP = 1  #: yw = A·sin(2π (f0 t + (f1 − f0) t² / (2 T))); params (A, f0, f1, T)
-EXC_SAMPLED = 2  #: yw from a row of samples at dt/2 spacing; params unused
+# the excitation kind codes (EXC_SINE, EXC_CHIRP, EXC_SAMPLED) are those of excitation.base
 
 #: Steps between exact evaluations of sin/cos in the rotation recurrence of the sine
 #: (counted from step 0 of the run, so a chunked run repeats the arithmetic of one run).
@@ -439,7 +438,7 @@ def _law_placeholder(d, vr, v_body, a_body, p):  # pragma: no cover - rebound pe
 #: Globals of the templates below that :func:`_specialise` rebinds.
 LAW = _law_placeholder  #: the law kernel, ``c = LAW(d, vr, v_body, a_body, p)``
 USES_ACCEL = True  #: whether LAW reads ``a_body`` (else the end-of-step value is reused)
-SPLIT = False  #: LAW is ``PARTS`` selected by ``SELECT`` (``_dispatch.SPLIT_LAWS``)
+SPLIT = False  #: LAW is ``PARTS`` selected by ``SELECT`` (``ControlLaw.split``)
 PARTS = _law_placeholder
 SELECT = _law_placeholder
 W = LANES  #: block width (lanes), fixes the scratch layout
@@ -581,19 +580,6 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
     return 0
 
 
-def _rebind(func, name=None, **replacements):
-    """A copy of a (jitted) function's Python code with some globals replaced (and a new
-    ``__qualname__``, which names its files in numba's on-disk cache)."""
-    py = getattr(func, "py_func", func)
-    glb = dict(py.__globals__)
-    glb.update(replacements)
-    new = types.FunctionType(py.__code__, glb, name or py.__name__, py.__defaults__,
-                             py.__closure__)
-    new.__qualname__ = name or py.__qualname__
-    new.__doc__ = py.__doc__
-    return new
-
-
 def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, split=None,
                 generic=True):
     """The block kernel of ``width`` lanes with ``law`` (a ``forceinline`` kernel) in it."""
@@ -615,30 +601,6 @@ def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, s
 
 _BLOCKS: dict[tuple[int, int, int, bool], object] = {}
 _BLOCKS_LOCK = threading.Lock()
-_FEW: dict[int, tuple] = {}
-
-
-def _few_regions_variant(law_id: int):
-    """``(law, split)`` of region law ``law_id`` with ``scaled_region_gain5`` in place of
-    the general region search (the law's own code, globals rebound, cached under new
-    names)."""
-    if law_id not in _FEW:
-        from ..control import _layout, new_displacement_velocity, new_mixed_sh_dv, new_skyhook
-
-        def variant(func, **extra):
-            name = getattr(func, "py_func", func).__name__
-            py = _rebind(func, f"{name}_r{FEW_REGIONS}",
-                         scaled_region_gain=_layout.scaled_region_gain5, **extra)
-            return py if numba.config.DISABLE_JIT else jit(py, forceinline=True)
-
-        sh = variant(new_skyhook.new_skyhook_damping)
-        dv = variant(new_displacement_velocity.new_dv_damping)
-        laws = {4: (sh, None), 5: (dv, None),
-                6: (variant(new_mixed_sh_dv.new_sh_dv_damping),
-                    (variant(new_mixed_sh_dv.new_sh_dv_parts, new_skyhook_damping=sh,
-                             new_dv_damping=dv), new_mixed_sh_dv.new_sh_dv_select))}
-        _FEW.update(laws)
-    return _FEW[law_id]
 
 
 def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
@@ -649,18 +611,16 @@ def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
     ``stage`` evaluation of a stepped sine (``generic=False``: the sweeps, the tuner) or
     for any evaluation and input. Made on first use, compiled on its first call or loaded
     from numba's on-disk cache: a run compiles only the variants it needs."""
-    law_id = int(law_id)
-    regions = int(regions) if law_id in REGION_LAWS else 0
-    few = law_id in REGION_LAWS and regions <= FEW_REGIONS
-    key = (law_id, int(width), FEW_REGIONS if few else regions, bool(generic))
+    law = law_by_id(law_id)
+    regions = int(regions) if law.region_schedules else 0
+    few = law.region_schedules and regions <= FEW_REGIONS
+    key = (law.law_id, int(width), FEW_REGIONS if few else regions, bool(generic))
     with _BLOCKS_LOCK:
         if key not in _BLOCKS:
-            law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
-            name = f"run_block_law{law_id}"
-            if few:
-                law, split = _few_regions_variant(law_id)
-                name += f"_r{FEW_REGIONS}"
-            _BLOCKS[key] = _specialise(law, law_id in USES_ACCELERATION, name, width=key[1],
+            kernel, split = law.variant(regions) if law.region_schedules else (law.kernel,
+                                                                                law.split)
+            name = f"run_block_law{law.law_id}" + (f"_r{FEW_REGIONS}" if few else "")
+            _BLOCKS[key] = _specialise(kernel, law.uses_acceleration, name, width=key[1],
                                        split=split, generic=key[3])
         return _BLOCKS[key]
 
@@ -673,9 +633,10 @@ def regions_of(p) -> int:
     return int(max(p[P_N_ALPHA], p[P_N_BETA]))
 
 
-#: Rough cost of a block-step by law id (ns per scenario-step measured on one core), to
-#: hand out the expensive blocks first: the last blocks to finish are then short ones.
-_COST = (4.0, 6.0, 6.0, 8.5, 8.5, 8.5, 12.0, 6.0, 7.0, 5.0, 6.0)
+def _cost_ns(law_id: int) -> float:
+    """A law's rough cost per scenario-step (a user law: 10 ns), to hand out the
+    expensive blocks first: the last blocks to finish are then short ones."""
+    return law_by_id(law_id).cost_ns if law_id >= 0 else 10.0
 
 
 def _same_scenario(lo, hi, exc_params, input_index, states):
@@ -685,66 +646,61 @@ def _same_scenario(lo, hi, exc_params, input_index, states):
                 and (s == s[0]).all())
 
 
-def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_params,
-               input_index, inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled, states,
-               hist_every, hist, out, n_threads):
-    """Run every block of a batch; block ``b`` covers scenario rows ``b·LANES`` to
-    ``(b+1)·LANES`` and is run by ``kernel_of(law_ids[b], width)``.
+def run_blocks(kernel_of, batch: KernelBatch, n_threads: int) -> int:
+    """Run every block of ``batch``; block ``b`` covers scenario rows ``b·LANES`` to
+    ``(b+1)·LANES`` and is run by ``kernel_of(law_id, width, regions, generic)``.
 
     A block whose lanes are all one scenario (one case, padded) runs one lane and copies
     it: a lone scenario costs one lane, not ``LANES``. ``n_threads`` threads take the
     blocks one at a time, the most expensive first (so that the last to finish are short).
     """
-    n_blocks = law_ids.shape[0]
-    if law_params.shape[1] > PARAM_CAPACITY:
+    n_blocks = batch.n_blocks
+    if batch.law_params.shape[1] > PARAM_CAPACITY:
         from ..errors import ParameterError
 
         raise ParameterError(f"a law may have at most {PARAM_CAPACITY - 2} parameters")
-    dt = float(dt)
-    k_offset, n_steps, k0, ctrl_steps = int(k_offset), int(n_steps), int(k0), int(ctrl_steps)
-    sampled, hist_every = bool(sampled), int(hist_every)
     plan = []
     for b in range(n_blocks):
         lo = b * LANES
-        width = 1 if _same_scenario(lo, lo + LANES, exc_params, input_index, states) else LANES
-        generic = sampled or exc_kind[b] != EXC_SINE
-        plan.append((b, lo, width, kernel_of(law_ids[b], width, regions_of(law_params[b]),
-                                             generic)))
-    cost = [(_COST[i] if 0 <= i < len(_COST) else 10.0) * w
-            for i, w in zip(law_ids.tolist(), (task[2] for task in plan))]
+        width = 1 if _same_scenario(lo, lo + LANES, batch.exc_params, batch.input_index,
+                                    batch.states) else LANES
+        generic = batch.sampled or batch.exc_kind[b] != EXC_SINE
+        plan.append((b, lo, width, kernel_of(batch.law_ids[b], width,
+                                             regions_of(batch.law_params[b]), generic)))
+    cost = [_cost_ns(int(batch.law_ids[b])) * width for b, _, width, _ in plan]
     plan = [plan[b] for b in sorted(range(n_blocks), key=lambda b: -cost[b])]
 
     def one(task):
         b, lo, width, kernel = task
-        hi = lo + width
-        mp = model_params[b]
-        kernel(law_params[b], mp[0], mp[1], mp[2], mp[3], exc_kind[b], exc_params[lo:hi],
-               inputs, input_index[lo:hi], dt, k_offset, n_steps, k0, ctrl_steps, sampled,
-               states[lo:hi], hist_every, hist[lo:hi], out[lo:hi], width)
+        kernel(*batch.block_arguments(b, lo, lo + width), width)
         if width < LANES:  # copy the lone scenario to the block's padding lanes
-            end = lo + LANES
-            out[hi:end] = out[lo]
-            states[hi:end] = states[lo]
-            hist[hi:end] = hist[lo]
+            batch.copy_lane(lo, lo + width, lo + LANES)
 
-    n_threads = max(1, min(int(n_threads), n_blocks))
+    run_tasks(one, plan, n_threads)
+    return 0
+
+
+def run_tasks(one, tasks, n_threads: int) -> None:
+    """``one(task)`` for every task, on ``n_threads`` threads taking the next task in
+    order (the kernels release the GIL); the first exception is re-raised."""
+    n_threads = max(1, min(int(n_threads), len(tasks)))
     if numba.config.DISABLE_JIT:  # plain Python: IEEE division as in compiled code
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            for task in plan:
+            for task in tasks:
                 one(task)
-        return 0
+        return
     if n_threads == 1:
-        for task in plan:
+        for task in tasks:
             one(task)
-        return 0
-    tasks = iter(plan)
+        return
+    queue = iter(tasks)
     lock = threading.Lock()
     errors = []
 
     def worker():
         while not errors:
             with lock:
-                task = next(tasks, None)
+                task = next(queue, None)
             if task is None:
                 return
             try:
@@ -760,18 +716,13 @@ def run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind, exc_param
         th.join()
     if errors:  # pragma: no cover
         raise errors[0]
-    return 0
 
 
-def run_batch(law_ids, law_params, model_params, exc_kind, exc_params, input_index, inputs,
-              dt, k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist, out,
-              n_par):
+def run_batch(batch: KernelBatch, n_par: int) -> int:
     """Run every block of the batch with the built-in laws' kernels on
     ``numba.get_num_threads()`` threads (at most ``n_par``)."""
     n_threads = min(numba.get_num_threads(), max(1, int(n_par)))
-    return run_blocks(block_kernel, law_ids, law_params, model_params, exc_kind, exc_params,
-                      input_index, inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled,
-                      states, hist_every, hist, out, n_threads)
+    return run_blocks(block_kernel, batch, n_threads)
 
 
 def build_user_batch_kernel(user_kernel):
@@ -798,13 +749,9 @@ def build_user_batch_kernel(user_kernel):
                                         user=True, cache=False)
         return blocks[width]
 
-    def run_user_batch(law_ids, law_params, model_params, exc_kind, exc_params, input_index,
-                       inputs, dt, k_offset, n_steps, k0, ctrl_steps, sampled, states,
-                       hist_every, hist, out, n_par):
+    def run_user_batch(batch: KernelBatch, n_par: int) -> int:
         n_threads = min(numba.get_num_threads(), max(1, int(n_par)))
-        return run_blocks(kernel_of, law_ids, law_params, model_params, exc_kind,
-                          exc_params, input_index, inputs, dt, k_offset, n_steps, k0,
-                          ctrl_steps, sampled, states, hist_every, hist, out, n_threads)
+        return run_blocks(kernel_of, batch, n_threads)
 
     return run_user_batch
 
@@ -821,13 +768,13 @@ def lane_step(law_id: int, regions: int = FEW_REGIONS):
     not cached), to inspect what the engine computes per scenario-step
     (``raildamp.studies.bench.count_operations``). Arguments: those of
     :func:`_lane_step_template` without ``is_sine, sampled, update_hold``."""
-    law_id = int(law_id)
-    law, split = LAW_KERNELS[law_id], SPLIT_LAWS.get(law_id)
-    if law_id in REGION_LAWS and regions <= FEW_REGIONS:
-        law, split = _few_regions_variant(law_id)
+    spec = law_by_id(law_id)
+    law_id = spec.law_id
+    law, split = spec.variant(int(regions)) if spec.region_schedules else (spec.kernel,
+                                                                            spec.split)
     extra = {} if split is None else dict(SPLIT=True, PARTS=split[0], SELECT=split[1])
     step = _rebind(_lane_step_template, f"lane_step_law{law_id}_inner", LAW=law,
-                   USES_ACCEL=law_id in USES_ACCELERATION, W=1, **extra)
+                   USES_ACCEL=spec.uses_acceleration, W=1, **extra)
     if not numba.config.DISABLE_JIT:
         step = jit(step, cache=False, forceinline=True)
     py = _rebind(_stage_sine_step_template, f"lane_step_law{law_id}", LANE_STEP=step)

@@ -71,6 +71,14 @@ class SimulationResult:
         Parameter set of each controller, as a dict.
     provenance : dict
         Versions, platform, timings.
+    signals : tuple of str
+        The model outputs with their own sums (:meth:`signal_rms`, :meth:`signal_peak`):
+        every output under the generic kernel; under the quarter-vehicle kernel, none
+        beyond the reference ones (``y1_m``, ``v1_m_s``, ``a1_m_s2``, ``yw_m``).
+    history_signals : tuple of str
+        Names of the history columns.
+    dampers : tuple of str
+        The model's dampers (per-damper metrics: :meth:`damper_metric`).
     """
 
     laws: tuple[str, ...]
@@ -83,6 +91,9 @@ class SimulationResult:
     parameters: tuple[dict, ...] = field(repr=False)
     provenance: dict[str, Any] = field(repr=False)
     end_step: int = 0
+    signals: tuple[str, ...] = ()
+    history_signals: tuple[str, ...] = K.HISTORY_SIGNALS
+    dampers: tuple[str, ...] = ("secondary",)
 
     # -- metrics -------------------------------------------------------------------------
     def _rms(self, col: int) -> np.ndarray:
@@ -170,6 +181,63 @@ class SimulationResult:
     def status(self) -> np.ndarray:
         return self.raw[..., K.OUT_STATUS].astype(int)
 
+    # -- per output and per damper ---------------------------------------------------------
+    _REFERENCE = {"y1_m": (K.OUT_SUM_Y1_SQ, K.OUT_MAX_Y1), "v1_m_s": (K.OUT_SUM_V1_SQ, K.OUT_MAX_V1),
+                  "a1_m_s2": (K.OUT_SUM_A1_SQ, K.OUT_MAX_A1), "yw_m": (K.OUT_SUM_YW_SQ, None)}
+
+    def _signal_columns(self, name: str) -> tuple[int, int | None]:
+        from . import _generic as G
+
+        if name in self.signals:
+            base = K.N_OUT + G.N_SIG_COLS * self.signals.index(name)
+            return base + G.SIG_SUM_SQ, base + G.SIG_MAX
+        if not self.signals and self.settings.get("model", "quarter-lateral") == \
+                "quarter-lateral" and name in self._REFERENCE:
+            return self._REFERENCE[name]
+        from ..errors import did_you_mean
+
+        known = self.signals or tuple(self._REFERENCE)
+        raise did_you_mean(name, known, what="output signal in this result")
+
+    def signal_rms(self, name: str) -> np.ndarray:
+        """RMS of the model output ``name`` over the samples after settling (its unit)."""
+        return self._rms(self._signal_columns(name)[0])
+
+    def signal_peak(self, name: str) -> np.ndarray:
+        """Largest ``|value|`` of the model output ``name`` after settling."""
+        col = self._signal_columns(name)[1]
+        if col is None:
+            from ..errors import SimulationError
+
+            raise SimulationError(f"no peak of {name!r} in this result")
+        return self.raw[..., col].copy()
+
+    def damper_metric(self, damper: str | int, metric: str) -> np.ndarray:
+        """A per-damper metric: ``energy_j``, ``rms_stroke_m``, ``peak_stroke_m``,
+        ``rms_force_n``, ``share_cmin`` or ``share_cmax``. Damper 0 is the reference damper
+        of the sweep columns."""
+        from . import _generic as G
+        from ..errors import did_you_mean
+
+        j = damper if isinstance(damper, int) else (
+            self.dampers.index(damper) if damper in self.dampers else None)
+        if j is None or not 0 <= j < len(self.dampers):
+            raise did_you_mean(str(damper), self.dampers, what="damper")
+        if self.raw.shape[-1] == K.N_OUT:  # quarter kernel: one damper, the legacy columns
+            return self.metric(metric)
+        base = K.N_OUT + G.N_SIG_COLS * len(self.signals) + G.N_DAMP_COLS * j
+        cols = {"energy_j": G.DAMP_ENERGY, "rms_stroke_m": G.DAMP_SUM_D_SQ,
+                "peak_stroke_m": G.DAMP_MAX_D, "rms_force_n": G.DAMP_SUM_F_SQ,
+                "share_cmin": G.DAMP_N_CMIN, "share_cmax": G.DAMP_N_CMAX}
+        if metric not in cols:
+            raise did_you_mean(metric, cols, what="damper metric")
+        col = base + cols[metric]
+        if metric in ("rms_stroke_m", "rms_force_n"):
+            return self._rms(col)
+        if metric.startswith("share"):
+            return self.raw[..., col] / self.raw[..., K.OUT_N_SAMPLES]
+        return self.raw[..., col].copy()
+
     # -- access --------------------------------------------------------------------------
     def index(self, law: str) -> int:
         """Row of the first controller whose law (or label) is ``law``."""
@@ -195,7 +263,7 @@ class SimulationResult:
 
             raise SimulationError("no histories recorded; simulate with history_every=N")
         h = self.history[self.index(law), case]
-        return {name: h[:, j].copy() for j, name in enumerate(K.HISTORY_SIGNALS)}
+        return {name: h[:, j].copy() for j, name in enumerate(self.history_signals)}
 
     def records(self, extras: bool = True) -> list[dict[str, Any]]:
         """One dict per scenario: law, case labels, metrics."""

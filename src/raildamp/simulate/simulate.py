@@ -10,15 +10,23 @@ from typing import Any, Callable, Sequence
 import numba
 import numpy as np
 
-from ..control import ControlLaw, UserLaw, get_law, pack_parameters
+from ..control import ControlLaw, UserLaw, VectorLaw, get_law
+from ..dampers import get_damper
 from ..errors import DivergenceError, ParameterError, StepSizeError
-from ..models import QuarterLateralModel
+from ..excitation.base import EXC_SAMPLED
+from ..models import QUARTER_LATERAL, get_model
 from ..parameters import ParameterSet
+from ..sensors import get_sensors
 from . import _kernel as K
+from .batch import KernelBatch
 
-__all__ = ["Controller", "simulate", "EVALUATION_MODES", "check_step_size"]
+__all__ = ["Controller", "simulate", "EVALUATION_MODES", "ENGINES", "check_step_size"]
 
 EVALUATION_MODES = ("stage", "sampled")
+
+#: ``auto``: the hand-scheduled quarter-vehicle kernel where it applies, else the generic
+#: one; ``generic``: always the generic kernel (to check one against the other).
+ENGINES = ("auto", "generic")
 
 #: RK4's stability boundary is |λ·dt| ≈ 2.6–2.8 along the real and imaginary axes; stay
 #: clearly inside it.
@@ -29,11 +37,11 @@ RK4_STABILITY_LIMIT = 2.5
 class Controller:
     """A law with the parameter set it runs under (one row of a result)."""
 
-    law: ControlLaw | UserLaw
+    law: ControlLaw | UserLaw | VectorLaw
     params: ParameterSet
 
     def __init__(self, law, params: ParameterSet | None = None):
-        law = law if isinstance(law, (ControlLaw, UserLaw)) else get_law(law)
+        law = law if isinstance(law, (ControlLaw, UserLaw, VectorLaw)) else get_law(law)
         params = ParameterSet() if params is None else params
         if not isinstance(params, ParameterSet):
             raise ParameterError("params must be a ParameterSet")
@@ -41,29 +49,35 @@ class Controller:
         object.__setattr__(self, "params", params)
 
     def packed(self) -> np.ndarray:
-        if isinstance(self.law, UserLaw):
-            return self.law.pack(self.params)
-        return pack_parameters(self.law, self.params)
+        """The law's packed parameter vector under these parameters."""
+        return self.law.pack(self.params)
 
 
-def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequency_hz: float) -> None:
+def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequency_hz: float, *,
+                    model=None, damper=None, sensors=None,
+                    speed_kmh: float | None = None) -> None:
     """Refuse a step too large for the fastest mode (RK4 stability) or for the input.
+
+    The modes come from the model's linearisation (:meth:`VehicleModel.linearise`) with
+    every damper at each coefficient the laws can set (``cmin``, ``cmax``, ``cs``), and
+    from the damper model's and sensor chain's own rates.
 
     Raises
     ------
     StepSizeError
-        If ``max |λ(A(c))|·dt > 2.5`` for any damper coefficient the laws can set
-        (``cmin``, ``cmax``, ``cs``), or the input has fewer than 10 steps per period.
+        If ``max |λ|·dt > 2.5``, or the input has fewer than 10 steps per period.
     """
+    model, damper, sensors = get_model(model), get_damper(damper), get_sensors(sensors)
+    speed_m_s = None if speed_kmh is None else float(speed_kmh) / 3.6
     seen = set()
     for p in params_list:
-        key = (p.vehicle, p.damper)
+        key = (model.pack(p).tobytes(), p.vehicle, p.damper)
         if key in seen:
             continue
         seen.add(key)
-        model = QuarterLateralModel(p.vehicle)
-        lam = model.fastest_eigenvalue_magnitude(
-            (p.damper.cmin, p.damper.cmax, p.vehicle.secondary_damping))
+        lam = max(model.linearise(p, c, speed_m_s=speed_m_s).fastest_eigenvalue_magnitude()
+                  for c in (p.damper.cmin, p.damper.cmax, p.vehicle.secondary_damping))
+        lam = max(lam, damper.fastest_rate(p), sensors.fastest_rate(p))
         if lam * dt > RK4_STABILITY_LIMIT:
             raise StepSizeError(
                 f"dt = {dt:g} s is too large for the fastest mode (|λ| = {lam:.4g} rad/s): "
@@ -76,7 +90,7 @@ def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequenc
 
 
 def _as_controllers(laws, params) -> list[Controller]:
-    if isinstance(laws, (str, ControlLaw, UserLaw, Controller)):
+    if isinstance(laws, (str, ControlLaw, UserLaw, VectorLaw, Controller)):
         laws = [laws]
     out = []
     for item in laws:
@@ -101,11 +115,12 @@ def _positive(name: str, value: Any) -> float:
     return value
 
 
-def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: float = 100.0,
+def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None, damper=None,
+             sensors=None, speed_kmh: float | None = None, duration: float = 100.0,
              dt: float = 1e-3, evaluation: str = "stage", controller_period: float | None = None,
              settle: float = 0.0, history_every: int | None = None, continue_from=None,
              on_divergence: str = "raise", progress: Callable[[int, int], None] | None = None,
-             chunks: int | None = None) -> "SimulationResult":
+             chunks: int | None = None, engine: str = "auto") -> "SimulationResult":
     """Simulate every controller against every excitation case, in one compiled batch.
 
     Parameters
@@ -118,6 +133,15 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: 
         The columns of the result (e.g. one per frequency).
     params : ParameterSet, optional
         Parameters for laws given by name (default: the paper's).
+    model : str or VehicleModel, optional
+        The vehicle model (default ``"quarter-lateral"``, the paper's).
+    damper : str or DamperModel, optional
+        How the law's coefficient becomes a force on every damper of the model (default
+        ``"ideal"``: at once and exactly).
+    sensors : str or SensorChain, optional
+        What the laws see of the vehicle (default ``"perfect"``: the true signals).
+    speed_kmh : float, optional
+        Vehicle speed [km/h], for the delays of a model's track inputs behind its first.
     duration : float
         Simulated time per scenario [s] (default 100, the paper's).
     dt : float
@@ -142,6 +166,10 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: 
         ``progress(done, total)`` called after each chunk of scenarios.
     chunks : int, optional
         Split the batch in this many chunks (default: 1, or 20 with ``progress``).
+    engine : {"auto", "generic"}
+        ``auto`` runs the hand-scheduled quarter-vehicle kernel where it applies (the
+        quarter model, ideal damper, perfect sensors) and the generic kernel otherwise;
+        ``generic`` always runs the generic one (the two agree to rounding).
 
     Returns
     -------
@@ -183,7 +211,16 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: 
     if history_every is not None and (int(history_every) != history_every or history_every < 1):
         raise ParameterError(f"history_every must be a positive integer, got {history_every!r}")
 
-    check_step_size([c.params for c in controllers], dt, excitation.max_frequency_hz())
+    if engine not in ENGINES:
+        from ..errors import did_you_mean
+
+        raise ParameterError(str(did_you_mean(engine, ENGINES, what="engine")))
+    model, damper, sensors = get_model(model), get_damper(damper), get_sensors(sensors)
+    speed_m_s = None
+    if speed_kmh is not None:
+        speed_m_s = _positive("speed_kmh", speed_kmh) / 3.6
+    check_step_size([c.params for c in controllers], dt, excitation.max_frequency_hz(),
+                    model=model, damper=damper, sensors=sensors, speed_kmh=speed_kmh)
 
     n_ctrl, n_case = len(controllers), excitation.n_cases
     k_offset = 0
@@ -194,12 +231,87 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: 
             raise ParameterError("a continued sampled run must start on a controller period")
         k_offset = continue_from.end_step
     packed_exc = excitation.pack(dt=dt, n_steps=n_steps, k_offset=k_offset)
+    if len(set(packed_exc.kind.tolist())) != 1:
+        raise ParameterError("all cases of one excitation must be of one kind")
+    run = dict(dt=dt, k_offset=k_offset, n_steps=n_steps, k0=k0, ctrl_steps=ctrl_steps,
+               sampled=evaluation == "sampled", hist_every=int(history_every or 0),
+               continue_from=continue_from, progress=progress, chunks=chunks)
+    fast = engine == "auto" and uses_quarter_kernel(model, damper, sensors, controllers)
+    t_kernel = time.perf_counter()
+    if fast:
+        out = _run_quarter(controllers, packed_exc, n_case, **run)
+    else:
+        if continue_from is not None and continue_from.settings.get("model") != model.name:
+            raise ParameterError("continue_from must be a result of the same model")
+        out = _run_generic(controllers, packed_exc, n_case, model=model, damper=damper,
+                           sensors=sensors, speed_m_s=speed_m_s, **run)
+    raw, final_state, history, signals, hist_names = out
+    t_end = time.perf_counter()
 
-    # -- pack the batch, scenario = (controller i, case j), row-major
+    n = n_ctrl * n_case
+    result = SimulationResult(
+        laws=tuple(c.law.name for c in controllers),
+        labels=tuple(c.law.label for c in controllers),
+        case_labels=excitation.case_labels(),
+        raw=raw, final_state=final_state, history=history,
+        settings={"dt_s": dt, "duration_s": duration, "evaluation": evaluation,
+                  "controller_period_s": ctrl_steps * dt, "settle_s": settle,
+                  "start_time_s": k_offset * dt, "excitation": excitation.describe(),
+                  "model": model.name, "damper": damper.describe(),
+                  "sensors": sensors.describe(), "speed_kmh": speed_kmh,
+                  "engine": "quarter-kernel" if fast else "generic"},
+        parameters=tuple(c.params.to_dict() for c in controllers),
+        provenance=provenance(wall_time_s=t_end - t_start, kernel_time_s=t_end - t_kernel,
+                              scenario_steps=n * n_steps),
+        end_step=k_offset + n_steps,
+        signals=signals, history_signals=hist_names,
+        dampers=tuple(d.name for d in model.dampers),
+    )
+    bad = np.argwhere(result.status != K.STATUS_OK)
+    if bad.size and on_divergence == "raise":
+        i, j = bad[0]
+        labels = ", ".join(f"{k}={v[j]:g}" for k, v in result.case_labels.items()
+                           if np.issubdtype(np.asarray(v).dtype, np.number))
+        t_fail = result.raw[i, j, K.OUT_FAIL_STEP] * dt
+        raise DivergenceError(
+            f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'}) diverged "
+            f"(NaN/Inf or |state| > {K.DIVERGENCE_BOUND:g}) at t = {t_fail:.6g} s; "
+            f"{len(bad)} of {n} scenarios diverged")
+    if bad.size:
+        for i, j in bad:
+            result.raw[i, j, [K.OUT_SUM_Y1_SQ, K.OUT_SUM_V1_SQ, K.OUT_SUM_A1_SQ]] = np.nan
+            result.raw[i, j, K.N_OUT:] = np.nan
+    return result
+
+
+def uses_quarter_kernel(model, damper, sensors, controllers) -> bool:
+    """Whether a batch runs on the hand-scheduled quarter-vehicle kernel (``_kernel``):
+    the built-in quarter-lateral model, the ideal damper, perfect sensors and single-damper
+    laws (built-in, or one user law). Everything else runs on the generic kernel, which
+    computes the same values (``tests/test_generic_engine.py``)."""
+    from ..dampers import IdealDamper
+    from ..models.quarter_lateral import QuarterLateral
+
+    if not (type(model) is QuarterLateral and type(damper) is IdealDamper
+            and sensors.is_perfect):
+        return False
+    if any(isinstance(c.law, VectorLaw) for c in controllers):
+        return False
+    user = {id(c.law.kernel) for c in controllers if isinstance(c.law, UserLaw)}
+    return not user or (len(user) == 1 and all(isinstance(c.law, UserLaw) for c in controllers))
+
+
+def _chunk_bounds(n_units: int, chunks, progress) -> np.ndarray:
+    n_chunks = int(chunks or (20 if progress else 1))
+    n_chunks = max(1, min(n_chunks, n_units))
+    return np.linspace(0, n_units, n_chunks + 1).astype(int)
+
+
+def _run_quarter(controllers, packed_exc, n_case, *, dt, k_offset, n_steps, k0, ctrl_steps,
+                 sampled, hist_every, continue_from, progress, chunks):
+    """Pack and run a batch on the quarter-vehicle block kernels."""
     user_kernels = {id(c.law.kernel) for c in controllers if isinstance(c.law, UserLaw)}
-    if user_kernels and (len(user_kernels) > 1 or
-                         any(not isinstance(c.law, UserLaw) for c in controllers)):
-        raise ParameterError("a batch holds either built-in laws or one user law kernel")
+    n_ctrl = len(controllers)
     # scenario (controller i, case j); each controller's cases are padded to whole blocks
     # of LANES (padding repeats the last case and is dropped afterwards)
     W = K.LANES
@@ -216,79 +328,118 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, duration: 
         sl = slice(i * n_blocks_ctrl, (i + 1) * n_blocks_ctrl)
         law_params[sl, :r.size] = r
         law_ids[sl] = c.law.law_id
-        v = c.params.vehicle
-        model_params[sl] = (v.carbody_mass, v.bogie_mass, v.secondary_stiffness,
-                            v.primary_stiffness)
-    if len(set(packed_exc.kind.tolist())) != 1:
-        raise ParameterError("all cases of one excitation must be of one kind")
-    exc_kind = np.full(n_blocks, packed_exc.kind[0], dtype=np.int64)
-    exc_params = np.ascontiguousarray(np.tile(packed_exc.params[case_of_row], (n_ctrl, 1)))
-    input_index = np.ascontiguousarray(np.tile(packed_exc.input_index[case_of_row], n_ctrl))
-    inputs = np.ascontiguousarray(packed_exc.inputs)
+        model_params[sl] = QUARTER_LATERAL.pack(c.params)
     n_rows = n_ctrl * per_ctrl
     states = np.zeros((n_rows, K.N_STATE))
     if continue_from is not None:
         prev = continue_from.final_state
         for i in range(n_ctrl):
             states[i * per_ctrl:(i + 1) * per_ctrl] = prev[i, case_of_row]
-    hist_every = int(history_every or 0)
     n_hist = n_steps // hist_every if hist_every else 0
-    hist = np.zeros((n_rows, n_hist, K.N_HIST))
-    out = np.zeros((n_rows, K.N_OUT))
-
-    kernel = K.run_batch
-    if user_kernels:
-        kernel = _user_kernel(controllers[0].law.kernel)
-
-    # -- run, in chunks of blocks when progress is reported
-    n_chunks = int(chunks or (20 if progress else 1))
-    n_chunks = max(1, min(n_chunks, n_blocks))
-    bounds = np.linspace(0, n_blocks, n_chunks + 1).astype(int)
+    batch = KernelBatch(
+        law_ids=law_ids, law_params=law_params, model_params=model_params,
+        exc_kind=np.full(n_blocks, packed_exc.kind[0], dtype=np.int64),
+        exc_params=np.ascontiguousarray(np.tile(packed_exc.params[case_of_row], (n_ctrl, 1))),
+        input_index=np.ascontiguousarray(np.tile(packed_exc.input_index[case_of_row], n_ctrl)),
+        inputs=np.ascontiguousarray(packed_exc.inputs), dt=dt, k_offset=k_offset,
+        n_steps=n_steps, k0=k0, ctrl_steps=ctrl_steps, sampled=sampled, states=states,
+        hist_every=hist_every, hist=np.zeros((n_rows, n_hist, K.N_HIST)),
+        out=np.zeros((n_rows, K.N_OUT)), lanes=W)
+    kernel = _user_kernel(controllers[0].law.kernel) if user_kernels else K.run_batch
     threads = numba.get_num_threads()
-    t_kernel = time.perf_counter()
+    bounds = _chunk_bounds(n_blocks, chunks, progress)
     for a, b in zip(bounds[:-1], bounds[1:]):
         if b <= a:
             continue
-        ra, rb = a * W, b * W
-        kernel(law_ids[a:b], law_params[a:b], model_params[a:b], exc_kind[a:b],
-               exc_params[ra:rb], input_index[ra:rb], inputs, dt, k_offset, n_steps, k0,
-               ctrl_steps, evaluation == "sampled", states[ra:rb], hist_every, hist[ra:rb],
-               out[ra:rb], max(1, min(b - a, 4 * threads)))
+        kernel(batch.blocks(a, b), max(1, min(b - a, 4 * threads)))
         if progress is not None:
             progress(int(b) * W, n_blocks * W)
-    t_end = time.perf_counter()
-
     keep = (np.arange(n_ctrl)[:, None] * per_ctrl + np.arange(n_case)[None, :]).ravel()
-    n = n_ctrl * n_case
-    result = SimulationResult(
-        laws=tuple(c.law.name for c in controllers),
-        labels=tuple(c.law.label for c in controllers),
-        case_labels=excitation.case_labels(),
-        raw=out[keep].reshape(n_ctrl, n_case, K.N_OUT),
-        final_state=states[keep].reshape(n_ctrl, n_case, K.N_STATE),
-        history=hist[keep].reshape(n_ctrl, n_case, n_hist, K.N_HIST) if hist_every else None,
-        settings={"dt_s": dt, "duration_s": duration, "evaluation": evaluation,
-                  "controller_period_s": ctrl_steps * dt, "settle_s": settle,
-                  "start_time_s": k_offset * dt, "excitation": excitation.describe()},
-        parameters=tuple(c.params.to_dict() for c in controllers),
-        provenance=provenance(wall_time_s=t_end - t_start, kernel_time_s=t_end - t_kernel,
-                              scenario_steps=n * n_steps),
-        end_step=k_offset + n_steps,
-    )
-    bad = np.argwhere(result.status != K.STATUS_OK)
-    if bad.size and on_divergence == "raise":
-        i, j = bad[0]
-        labels = ", ".join(f"{k}={v[j]:g}" for k, v in result.case_labels.items()
-                           if np.issubdtype(np.asarray(v).dtype, np.number))
-        t_fail = result.raw[i, j, K.OUT_FAIL_STEP] * dt
-        raise DivergenceError(
-            f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'}) diverged "
-            f"(NaN/Inf or |state| > {K.DIVERGENCE_BOUND:g}) at t = {t_fail:.6g} s; "
-            f"{len(bad)} of {n} scenarios diverged")
-    if bad.size:
-        for i, j in bad:
-            result.raw[i, j, [K.OUT_SUM_Y1_SQ, K.OUT_SUM_V1_SQ, K.OUT_SUM_A1_SQ]] = np.nan
-    return result
+    hist = batch.hist[keep].reshape(n_ctrl, n_case, n_hist, K.N_HIST) if hist_every else None
+    return (batch.out[keep].reshape(n_ctrl, n_case, K.N_OUT),
+            states[keep].reshape(n_ctrl, n_case, K.N_STATE), hist, (), K.HISTORY_SIGNALS)
+
+
+def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, speed_m_s, dt,
+                 k_offset, n_steps, k0, ctrl_steps, sampled, hist_every, continue_from,
+                 progress, chunks):
+    """Pack and run a batch on the generic kernels (one per law of the batch)."""
+    from . import _generic as G
+
+    sizes = G.layout(model, damper, sensors)
+    n_ctrl = len(controllers)
+    n_rows = n_ctrl * n_case
+    delays = np.array([i.delay_s(speed_m_s) for i in model.inputs])
+    if continue_from is not None and packed_exc.kind[0] == EXC_SAMPLED and delays.any():
+        raise ParameterError("a continued run of a sampled input cannot delay its inputs "
+                             "(the samples before the chunk are not kept)")
+
+    def per_row(make):
+        rows = [np.atleast_1d(np.asarray(make(c), dtype=float)) for c in controllers]
+        shape = max((r.shape for r in rows), key=lambda s: s[-1])
+        arr = np.zeros((n_ctrl,) + shape)
+        for i, r in enumerate(rows):
+            arr[i][..., :r.shape[-1]] = r
+        return np.ascontiguousarray(np.repeat(arr, n_case, axis=0))
+
+    pm = per_row(lambda c: model.pack(c.params))
+    geometry = [model.damper_geometry(c.params) for c in controllers]
+    gr = np.ascontiguousarray(np.repeat(np.array([g[0] for g in geometry], dtype=float),
+                                        n_case, axis=0))
+    gb = np.ascontiguousarray(np.repeat(np.array([g[1] for g in geometry], dtype=float),
+                                        n_case, axis=0))
+    pl = per_row(lambda c: c.packed())
+    pd = per_row(lambda c: damper.pack(c.params))
+    ps = per_row(lambda c: sensors.pack(c.params, sizes["nm"]))
+    states = np.zeros((n_rows, sizes["n_state"]))
+    if continue_from is not None:
+        states[:] = continue_from.final_state.reshape(n_rows, -1)
+    else:
+        o = 2 * sizes["nq"]
+        for i, c in enumerate(controllers):
+            rows = slice(i * n_case, (i + 1) * n_case)
+            z0 = damper.initial_state(c.params)
+            for j in range(sizes["nd"]):
+                states[rows, o + j * sizes["nzd"]:o + (j + 1) * sizes["nzd"]] = z0
+            oz = o + sizes["nd"] * sizes["nzd"]
+            states[rows, oz:oz + sizes["nzs"]] = sensors.initial_state(c.params, sizes["nm"])
+    n_hist = n_steps // hist_every if hist_every else 0
+    hist = np.zeros((n_rows, n_hist, sizes["n_hist"]))
+    out = np.zeros((n_rows, sizes["n_out"]))
+    exc = np.ascontiguousarray(np.tile(packed_exc.params, (n_ctrl, 1)))
+    rows_in = np.ascontiguousarray(np.tile(packed_exc.input_index, n_ctrl))
+    inputs = np.ascontiguousarray(packed_exc.inputs)
+    kernels = [G.build(model, c.law, damper, sensors) for c in controllers]
+    kind = int(packed_exc.kind[0])
+    threads = numba.get_num_threads()
+    # tasks of a few rows of one controller, so that both threads stay busy
+    step = max(1, min(8, -(-n_rows // (4 * threads))))
+    tasks = [(i, lo, min(lo + step, (i + 1) * n_case)) for i in range(n_ctrl)
+             for lo in range(i * n_case, (i + 1) * n_case, step)]
+
+    delays_rows = np.ascontiguousarray(np.broadcast_to(delays, (n_rows, delays.size)))
+
+    work_shape = G.work_shape(sizes)
+
+    def one(task):
+        i, lo, hi = task
+        kernels[i](lo, hi, pm, gr, gb, pl, pd, ps, delays_rows, kind, exc, inputs, rows_in, dt,
+                   k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist, out,
+                   np.zeros(work_shape))
+
+    bounds = _chunk_bounds(len(tasks), chunks, progress)
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if b <= a:
+            continue
+        K.run_tasks(one, tasks[a:b], threads)
+        if progress is not None:
+            progress(tasks[b - 1][2], n_rows)
+    names = tuple(s.name for s in model.output_signals)
+    hist_names = ("time_s",) + names + tuple(
+        "c_n_s_m" if sizes["nd"] == 1 else f"c_{d.name}_n_s_m" for d in model.dampers)
+    return (out.reshape(n_ctrl, n_case, -1), states.reshape(n_ctrl, n_case, -1),
+            hist.reshape(n_ctrl, n_case, n_hist, -1) if hist_every else None, names,
+            hist_names)
 
 
 _USER_KERNELS: dict[int, Callable] = {}

@@ -1,0 +1,98 @@
+"""The damper interface: how a commanded coefficient becomes a force.
+
+A damper model is a description with compiled pieces the engine inlines into its kernel
+(``numba.njit``, plain arrays, never raise)::
+
+    force(c_cmd, d, vr, z, iz, p) -> (F, c_eff)  # force [N], effective coefficient [N·s/m]
+    derivatives(c_cmd, d, vr, z, iz, p, dz)       # writes ż of the damper's own states
+
+``c_cmd`` is the law's clipped coefficient [N·s/m], ``d``/``vr`` the relative displacement
+[m] and velocity [m/s] across the damper, ``z[iz:iz + n_states]`` the damper's own states
+(part of the RK4 state, integrated with the body states; ``derivatives`` writes
+``dz[iz:iz + n_states]``) and ``p`` its packed parameters. ``F`` is positive when it
+resists a positive ``vr``.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import did_you_mean
+from ..models.base import Signal
+
+__all__ = ["DamperModel", "register_damper", "get_damper", "list_dampers", "DEFAULT_DAMPER"]
+
+#: The damper every command uses unless told otherwise.
+DEFAULT_DAMPER = "ideal"
+
+
+class DamperModel:
+    """Base class of damper models (see the module docstring)."""
+
+    name: str = ""
+    description: str = ""
+    #: The damper's own states (per damper), integrated by RK4 with the body states.
+    state_signals: tuple[Signal, ...] = ()
+    force: Callable | None = None
+    derivatives: Callable | None = None
+    builtin: bool = False
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_signals)
+
+    def pack(self, params) -> np.ndarray:
+        """The damper's parameter vector (float64, SI); at least one entry."""
+        return np.zeros(1)
+
+    def initial_state(self, params) -> np.ndarray:
+        """The damper's states at ``t = 0`` (length :attr:`n_states`)."""
+        return np.zeros(self.n_states)
+
+    def fastest_rate(self, params) -> float:
+        """The largest rate [1/s] of the damper's own dynamics (0 if it has none): the
+        RK4 step check adds it to the vehicle's modes."""
+        return 0.0
+
+    def key(self) -> str:
+        """What distinguishes compiled kernels of this damper (its name)."""
+        return self.name
+
+    def describe(self) -> dict:
+        return {"name": self.name, "description": self.description}
+
+    def __repr__(self) -> str:
+        return f"<damper {self.name!r}>"
+
+
+_DAMPERS: dict[str, type] = {}
+
+
+def register_damper(cls: type) -> type:
+    """Class decorator: make ``cls`` (a :class:`DamperModel`) selectable by name."""
+    _DAMPERS[cls.name] = cls
+    return cls
+
+
+def get_damper(name: "str | DamperModel | None" = None, **options) -> DamperModel:
+    """A damper model by name (default :data:`DEFAULT_DAMPER`), built with ``options``."""
+    if isinstance(name, DamperModel):
+        if options:
+            from ..errors import ParameterError
+
+            raise ParameterError("damper options go with a damper name, not an instance")
+        return name
+    from . import ideal, lag  # noqa: F401  (registration)
+
+    key = DEFAULT_DAMPER if name is None else str(name).strip().lower()
+    if key not in _DAMPERS:
+        raise did_you_mean(str(name), list(_DAMPERS), what="damper model")
+    return _DAMPERS[key](**options)
+
+
+def list_dampers() -> list[type]:
+    from . import ideal, lag  # noqa: F401
+
+    return list(_DAMPERS.values())

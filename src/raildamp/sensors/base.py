@@ -1,0 +1,103 @@
+"""The sensor-chain interface: what stands between the vehicle and the law.
+
+The engine hands a sensor chain the *true* measurement vector ``m``: for each damper
+``j`` its four local signals ``(d_j, vr_j, v_body_j, a_body_j)`` (relative displacement
+[m] and velocity [m/s], absolute velocity [m/s] and held acceleration [m/s²] of the body
+above it), then the model's extra measurements. The chain returns what the controller
+sees, of the same layout. Its compiled pieces (``numba.njit``, plain arrays)::
+
+    measure(m, z, iz, mem, p, out)        # writes the measured vector
+    derivatives(m, z, iz, mem, p, dz)     # writes ż of the chain's continuous states
+    sample(m, z, iz, mem, p, step)        # at each controller sample: updates ``mem``
+
+``z[iz:iz + n_states]`` are continuous states (``derivatives`` writes the same entries of
+``dz``) (filters, estimators), integrated by RK4 with the body
+states; ``mem`` is a sampled controller's memory (delay lines, held samples, a noise
+generator's state), the only state the engine keeps outside the integrator. ``sample``
+runs at the start of every controller period (every step under ``stage`` evaluation).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ..errors import did_you_mean
+
+__all__ = ["SensorChain", "register_sensors", "get_sensors", "list_sensors", "DEFAULT_SENSORS"]
+
+#: The sensor chain every command uses unless told otherwise.
+DEFAULT_SENSORS = "perfect"
+
+
+class SensorChain:
+    """Base class of sensor chains (see the module docstring)."""
+
+    name: str = ""
+    description: str = ""
+    measure: Callable | None = None
+    derivatives: Callable | None = None
+    sample: Callable | None = None
+    builtin: bool = False
+
+    def n_states(self, n_signals: int) -> int:
+        """Continuous states for a measurement vector of ``n_signals`` entries."""
+        return 0
+
+    def n_memory(self, n_signals: int) -> int:
+        """Sampled memory entries for ``n_signals`` measured signals."""
+        return 0
+
+    def pack(self, params, n_signals: int) -> np.ndarray:
+        """The chain's parameter vector (float64, SI); at least one entry."""
+        return np.zeros(1)
+
+    def initial_state(self, params, n_signals: int) -> np.ndarray:
+        return np.zeros(self.n_states(n_signals))
+
+    def fastest_rate(self, params) -> float:
+        """The largest rate [1/s] of the chain's continuous dynamics (0 if none)."""
+        return 0.0
+
+    @property
+    def is_perfect(self) -> bool:
+        """True when the controller sees the true signals (no states, no memory)."""
+        return False
+
+    def key(self) -> str:
+        """What distinguishes compiled kernels of this chain (its name)."""
+        return self.name
+
+    def describe(self) -> dict:
+        return {"name": self.name, "description": self.description}
+
+    def __repr__(self) -> str:
+        return f"<sensors {self.name!r}>"
+
+
+_SENSORS: dict[str, type] = {}
+
+
+def register_sensors(cls: type) -> type:
+    """Class decorator: make ``cls`` (a :class:`SensorChain`) selectable by name."""
+    _SENSORS[cls.name] = cls
+    return cls
+
+
+def get_sensors(name: "str | SensorChain | None" = None, **options) -> SensorChain:
+    """A sensor chain by name (default :data:`DEFAULT_SENSORS`), built with ``options``."""
+    if isinstance(name, SensorChain):
+        return name
+    from . import perfect  # noqa: F401  (registration)
+
+    key = DEFAULT_SENSORS if name is None else str(name).strip().lower()
+    if key not in _SENSORS:
+        raise did_you_mean(str(name), list(_SENSORS), what="sensor chain")
+    return _SENSORS[key](**options)
+
+
+def list_sensors() -> list[type]:
+    from . import perfect  # noqa: F401
+
+    return list(_SENSORS.values())
