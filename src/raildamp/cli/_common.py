@@ -10,7 +10,8 @@ from ..parameters import ParameterSet, load_parameters
 
 __all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
            "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
-           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
+           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs",
+           "add_model_options", "resolve_model"]
 
 
 def number(text: str) -> float:
@@ -127,6 +128,33 @@ def add_dask_options(group, *, workers: int = 2) -> None:
                        help=f"workers of --dask local (default {workers})")
 
 
+def add_model_options(parser: argparse.ArgumentParser, *, model_file: bool = True) -> None:
+    """``--model NAME`` and ``--model-file FILE.py`` (the vehicle model to simulate)."""
+    group = parser.add_argument_group("model")
+    group.add_argument("--model", default=None, metavar="NAME",
+                       help="vehicle model (default quarter-lateral; see 'raildamp models')")
+    if model_file:
+        group.add_argument("--model-file", default=None, metavar="FILE.py",
+                           help="a Python file defining VehicleModel instances (MODEL = ...): "
+                                "registers them; with one model and no --model, it is used")
+
+
+def resolve_model(args: argparse.Namespace) -> str:
+    """The name of the model the options select (a ``--model-file`` is imported first)."""
+    from ..models import DEFAULT_MODEL, get_model, load_model_file
+
+    name = getattr(args, "model", None)
+    path = getattr(args, "model_file", None)
+    if path:
+        found = load_model_file(path)
+        if name is None:
+            if len(found) != 1:
+                raise ConfigError(f"{path} defines {len(found)} models "
+                                  f"({', '.join(m.name for m in found)}); pick one with --model")
+            return found[0].name
+    return get_model(name or DEFAULT_MODEL).name
+
+
 def add_simulation_options(parser: argparse.ArgumentParser, *, duration: float = 100.0) -> None:
     group = parser.add_argument_group("simulation")
     group.add_argument("--duration", type=positive_number, default=duration,
@@ -152,8 +180,11 @@ def simulation_kwargs(args: argparse.Namespace) -> dict:
     period = args.controller_period
     if period is not None and args.evaluation != "sampled":
         raise ConfigError("--controller-period needs --evaluation sampled")
-    return dict(duration=args.duration, dt=args.dt, evaluation=args.evaluation,
-                controller_period=period, settle=args.settle)
+    kwargs = dict(duration=args.duration, dt=args.dt, evaluation=args.evaluation,
+                  controller_period=period, settle=args.settle)
+    if hasattr(args, "model"):
+        kwargs["model"] = resolve_model(args)
+    return kwargs
 
 
 def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":

@@ -1,28 +1,44 @@
-"""``raildamp info``: the model, its natural frequencies and its modes."""
+"""``raildamp info``: a model, its parameters and its modes (from its linearisation)."""
 
 from __future__ import annotations
 
 import argparse
 
-from ._common import add_parameter_options, resolve_parameters
+from ._common import add_model_options, add_parameter_options, resolve_model, resolve_parameters
 
-HELP = "print the model, its natural frequencies and modes"
+HELP = "print a model, its natural frequencies and modes"
 
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("info", help=HELP, description=HELP)
+    add_model_options(p)
     add_parameter_options(p)
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
-    from ..models import QuarterLateralModel
+    from ..models import QuarterLateralModel, get_model
 
     params = resolve_parameters(args)
+    model = get_model(resolve_model(args))
     v, d = params.vehicle, params.damper
-    model = QuarterLateralModel(v)
-    print(f"raildamp {__version__}: 2-DOF lateral quarter vehicle (Shiao & Huynh 2024, Eq. 1)")
+    if model.name == "quarter-lateral":
+        _quarter_header(__version__, params, QuarterLateralModel(v))
+    else:
+        print(f"raildamp {__version__}: {model.name}: {model.description}")
+        print(f"parameters ({params.source}); MR damper cmin, cmax = {d.cmin:g}, {d.cmax:g} N·s/m")
+    for label, c in (("passive cs", v.secondary_damping), ("cmin", d.cmin), ("cmax", d.cmax)):
+        print(f"damped modes with every damper at c = {label} = {c:g} N·s/m (linearisation):")
+        for i, m in enumerate(model.linearise(params, c).modes(), 1):
+            print(f"  mode {i}: {m.frequency_hz:8.4f} Hz damped, {m.undamped_frequency_hz:8.4f} "
+                  f"Hz undamped, ζ = {m.damping_ratio:.4f}, dominant {m.dominant}")
+    return 0
+
+
+def _quarter_header(version, params, model) -> None:
+    v, d = params.vehicle, params.damper
+    print(f"raildamp {version}: 2-DOF lateral quarter vehicle (Shiao & Huynh 2024, Eq. 1)")
     print("  mc·ÿ1 + ks·(y1 − y2) + c·(ẏ1 − ẏ2) = 0")
     print("  mb·ÿ2 − ks·(y1 − y2) − c·(ẏ1 − ẏ2) + kp·(y2 − yw) = 0")
     print(f"parameters ({params.source}):")
@@ -39,9 +55,3 @@ def run(args: argparse.Namespace) -> int:
     for i, m in enumerate(model.undamped_modes(), 1):
         print(f"  mode {i}: {m.frequency_hz:8.4f} Hz   shape (carbody, bogie) = "
               f"({m.shape[0]:+.4f}, {m.shape[1]:+.4f})")
-    for label, c in (("passive cs", v.secondary_damping), ("cmin", d.cmin), ("cmax", d.cmax)):
-        print(f"damped modes with c = {label} = {c:g} N·s/m:")
-        for i, m in enumerate(model.damped_modes(c), 1):
-            print(f"  mode {i}: {m.frequency_hz:8.4f} Hz damped, {m.undamped_frequency_hz:8.4f} "
-                  f"Hz undamped, ζ = {m.damping_ratio:.4f}")
-    return 0

@@ -6,7 +6,8 @@ import argparse
 import sys
 import time
 
-from ._common import add_parameter_options, progress_bar, resolve_parameters
+from ._common import (add_model_options, add_parameter_options, progress_bar, resolve_model,
+                      resolve_parameters)
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -40,6 +41,7 @@ def add_parser(subparsers) -> None:
                    help="coarse grid and 20 s runs: a look in seconds, not the paper's protocol")
     p.add_argument("--log-frequency", action="store_true",
                    help="log frequency axes in the figures (default linear, as the paper)")
+    add_model_options(p, model_file=False)
     add_parameter_options(p)
     p.set_defaults(run=run)
 
@@ -76,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {args.out!r} exists and is not a folder")
+    if resolve_model(args) != "quarter-lateral":
+        raise ConfigError("reproduce runs the paper's quarter-lateral model; simulate other "
+                          "models with sweep, ride, tune or study")
     params = resolve_parameters(args)
     settings = quick_settings() if args.quick else paper_settings()
     n_runs = 1 + sum(v.needs_run for v in settings.variants)

@@ -7,7 +7,7 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_frequency_options, add_law_option, add_parameter_options, add_simulation_options,
+from ._common import (add_frequency_options, add_law_option, add_model_options, add_parameter_options, add_simulation_options,
                       frequencies, positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
@@ -31,6 +31,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")
     add_simulation_options(p)
+    add_model_options(p)
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
     p.set_defaults(run=run)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_dask_options, add_frequency_options, add_parameter_options, add_simulation_options,
+from ._common import (add_dask_options, add_model_options, add_frequency_options, add_parameter_options, add_simulation_options,
                       frequencies, number, number_list, positive_int, positive_number,
                       resolve_parameters, simulation_kwargs)
 
@@ -92,6 +92,7 @@ def add_parser(subparsers) -> None:
     track.add_argument("--tracks", type=positive_int, default=8,
                        help="independent track sections averaged (default 8)")
     add_simulation_options(p)
+    add_model_options(p)
     add_parameter_options(p)
     opts = p.add_argument_group("run")
     opts.add_argument("--out", metavar="DIR", default=None,
@@ -133,6 +134,9 @@ def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.tune import check_resumable, run_tune
 
+    if args.dask and args.model_file:
+        raise ConfigError("--model-file cannot be used with --dask (the workers would not "
+                          "have the model); register the model in a package the workers import")
     config = build_config(args)
     config.check_step_size()
     out = args.out or f"tune-{config.law}-{config.objective.name}"

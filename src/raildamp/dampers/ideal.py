@@ -24,8 +24,8 @@ class IdealDamper(DamperModel):
 
     name = "ideal"
     description = "F = c·vr, c the law's clipped output, applied instantly"
-    force = ideal_force
-    derivatives = ideal_derivatives
+    force = staticmethod(ideal_force)
+    derivatives = staticmethod(ideal_derivatives)
     builtin = True
 
     def __init__(self) -> None:

@@ -44,8 +44,8 @@ class LagDamper(DamperModel):
     name = "lag"
     description = "first-order lag of the coefficient, dc/dt = (c_cmd − c)/τ"
     state_signals = (Signal("c", "N·s/m", "damping coefficient"),)
-    force = lag_force
-    derivatives = lag_derivatives
+    force = staticmethod(lag_force)
+    derivatives = staticmethod(lag_derivatives)
     builtin = True
 
     def __init__(self, tau_s: float = 0.02) -> None:

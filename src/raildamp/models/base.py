@@ -37,6 +37,7 @@ excitation become one compiled kernel.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import math
 import sys
@@ -116,8 +117,9 @@ class LinearModel:
         ``Ku``, ``Cu``: how the input displacements and rates enter.
     coordinates : tuple of str
         Names of ``q``.
-    delays_s : tuple of float
-        Delay of each input [s] (the model's inputs at the speed of the linearisation).
+    delays_s : tuple of float or None
+        Delay of each input [s] (the model's inputs at the speed of the linearisation);
+        None when a delayed input was linearised without a speed.
     """
 
     mass: np.ndarray
@@ -126,7 +128,7 @@ class LinearModel:
     input_stiffness: np.ndarray
     input_damping: np.ndarray
     coordinates: tuple[str, ...]
-    delays_s: tuple[float, ...] = ()
+    delays_s: tuple[float, ...] | None = ()
 
     @property
     def n_coordinates(self) -> int:
@@ -175,6 +177,8 @@ class LinearModel:
     def frequency_response(self, frequency_hz) -> np.ndarray:
         """Complex ``Q(jω)/W(jω)``, shape ``(n_f, n_q)``: the steady-state coordinates per
         unit excitation ``w``, each input delayed by its ``delays_s``."""
+        if self.delays_s is None:
+            raise ParameterError("the inputs' delays are not known: linearise with speed_m_s")
         f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
         delays = np.asarray(self.delays_s or (0.0,) * self.input_stiffness.shape[1])
         out = np.empty((f.size, self.n_coordinates), dtype=complex)
@@ -210,7 +214,8 @@ class VehicleModel:
     #: Output names of the reference body's displacement, velocity and acceleration
     #: (the ``rms_*`` columns and the transmissibility of a sweep).
     reference_outputs: tuple[str, str, str] = ("", "", "")
-    #: Compiled equations of motion, outputs and measurements (see the module docstring).
+    #: Compiled equations of motion, outputs and measurements (see the module docstring);
+    #: set them as ``staticmethod(fn)`` (a compiled function is otherwise bound as a method).
     accelerations: Callable | None = None
     outputs: Callable | None = None
     measurements: Callable | None = None
@@ -251,7 +256,9 @@ class VehicleModel:
         r, _ = self.damper_geometry(params)
         c = np.broadcast_to(np.asarray(damping, dtype=float), (r.shape[0],))
         cmat = base.damping + (r.T * c) @ r
-        delays = tuple(i.delay_s(speed_m_s) if i.position_m else 0.0 for i in self.inputs)
+        delays = None  # unknown without a speed (the matrices do not depend on it)
+        if speed_m_s is not None or all(i.position_m == 0.0 for i in self.inputs):
+            delays = tuple(i.delay_s(speed_m_s) for i in self.inputs)
         return LinearModel(base.mass, cmat, base.stiffness, base.input_stiffness,
                            base.input_damping, base.coordinates, delays)
 
@@ -328,7 +335,13 @@ def load_model_file(path) -> list[VehicleModel]:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"model file {str(path)!r} does not exist")
-    name = f"raildamp_user_model_{abs(hash(str(path.resolve())))}"
+    # a name fixed by the path: cached kernels that use the file's functions find it again
+    digest = hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:16]
+    name = f"raildamp_user_model_{digest}"
+    if name in sys.modules:  # already imported in this process: the same objects
+        found = [v for v in vars(sys.modules[name]).values() if isinstance(v, VehicleModel)]
+        if found:
+            return found
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:
         raise ConfigError(f"cannot import model file {str(path)!r}")

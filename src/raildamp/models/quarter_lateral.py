@@ -179,8 +179,8 @@ class QuarterLateral(VehicleModel):
                       Signal("v2_m_s", "m/s", "bogie lateral velocity"),
                       Signal("yw_m", "m", "track input"))
     reference_outputs = ("y1_m", "v1_m_s", "a1_m_s2")
-    accelerations = quarter_accelerations
-    outputs = quarter_outputs
+    accelerations = staticmethod(quarter_accelerations)
+    outputs = staticmethod(quarter_outputs)
     builtin = True
 
     def pack(self, params) -> np.ndarray:

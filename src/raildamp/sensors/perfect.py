@@ -33,9 +33,9 @@ class PerfectSensors(SensorChain):
 
     name = "perfect"
     description = "the true signals, no noise, no delay"
-    measure = perfect_measure
-    derivatives = perfect_derivatives
-    sample = perfect_sample
+    measure = staticmethod(perfect_measure)
+    derivatives = staticmethod(perfect_derivatives)
+    sample = staticmethod(perfect_sample)
     builtin = True
 
     @property

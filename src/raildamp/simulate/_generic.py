@@ -182,20 +182,21 @@ def _laws_template(z, m, mm, pl, ps, mem, c):
             c[j] = v
 
 
-def _forces_template(z, m, c, pd, force, dz, rates):
-    """Damper forces from the coefficients ``c`` (and, with ``rates``, the damper states'
-    derivatives and the dissipated power into ``dz``)."""
+def _forces_template(z, m, c, pd, force, ceff, dz, rates):
+    """Damper forces (and effective coefficients) from the commanded coefficients ``c``;
+    with ``rates``, the damper states' derivatives and the dissipated power into ``dz``."""
     for j in range(ND):
         vr = m[4 * j + 1]
-        f, _ = DFORCE(c[j], m[4 * j], vr, z, j * NZD, pd)
+        f, ce = DFORCE(c[j], m[4 * j], vr, z, j * NZD, pd)
         force[j] = f
+        ceff[j] = ce
         if rates:
             DDERIV(c[j], m[4 * j], vr, z, j * NZD, pd, dz)
             dz[ND * NZD + NZS + j] = f * vr
 
 
 def _deriv_template(q, qd, z, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                    mm, c, force, dqd, dz):
+                    mm, c, force, ceff, dqd, dz):
     """The derivatives at one RK4 stage with the inputs ``u``, ``ud`` at its time: ``q̈``
     into ``dqd``, ``ż`` into ``dz`` (``q̇`` is the rate of ``q``)."""
     TRUE(q, qd, qh, u, ud, pm, gr, gb, mx, m)
@@ -204,7 +205,7 @@ def _deriv_template(q, qd, z, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps
             c[j] = c_hold[j]
     else:
         LAWS(z, m, mm, pl, ps, mem, c)
-    FORCES(z, m, c, pd, force, dz, True)
+    FORCES(z, m, c, pd, force, ceff, dz, True)
     ACCEL(q, qd, u, ud, force, pm, dqd)
     if NZS > 0:
         SDERIV(m, z, ND * NZD, mem, ps, dz)
@@ -266,6 +267,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
     ud0 = work[30, :NIN]
     um = work[31, :NIN]
     udm = work[32, :NIN]
+    ceff = work[33, :ND]
     for i in range(nz):  # derivatives nobody writes stay 0
         z1[i] = 0.0
         z2[i] = 0.0
@@ -315,14 +317,14 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                     LAWS(z, m, mm, pl, ps, mem, c_hold)
             # stage 1 (the rate of q at a stage is that stage's q̇)
             DERIV(q, qd, z, u0, ud0, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m, mm,
-                  c, force, a1, z1)
+                  c, force, ceff, a1, z1)
             for i in range(NQ):
                 sq[i] = q[i] + half * qd[i]
                 sqd[i] = qd[i] + half * a1[i]
             for i in range(nz):
                 sz[i] = z[i] + half * z1[i]
             DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, a2, z2)
+                  mm, c, force, ceff, a2, z2)
             for i in range(NQ):
                 v2[i] = sqd[i]
                 sq[i] = q[i] + half * v2[i]
@@ -330,7 +332,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             for i in range(nz):
                 sz[i] = z[i] + half * z2[i]
             DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, a3, z3)
+                  mm, c, force, ceff, a3, z3)
             for i in range(NQ):
                 v3[i] = sqd[i]
                 sq[i] = q[i] + dt * v3[i]
@@ -338,7 +340,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             for i in range(nz):
                 sz[i] = z[i] + dt * z3[i]
             DERIV(sq, sqd, sz, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, a4, z4)
+                  mm, c, force, ceff, a4, z4)
             for i in range(NQ):
                 v4[i] = sqd[i]
                 q[i] = q[i] + sixth * (qd[i] + 2.0 * (v2[i] + v3[i]) + v4[i])
@@ -353,7 +355,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                     c[j] = c_hold[j]
             else:
                 LAWS(z, m, mm, pl, ps, mem, c)
-            FORCES(z, m, c, pd, force, z1, False)
+            FORCES(z, m, c, pd, force, ceff, z1, False)
             ACCEL(q, qd, u, ud, force, pm, qh)
             OUTPUTS(q, qd, qh, u, ud, force, pm, sig)
             # divergence: a NaN fails every comparison
@@ -374,7 +376,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                     for i in range(NOUT):
                         hist[r, hr, 1 + i] = sig[i]
                     for j in range(ND):
-                        hist[r, hr, 1 + NOUT + j] = c[j]
+                        hist[r, hr, 1 + NOUT + j] = ceff[j]
         base = K.N_OUT + N_SIG_COLS * NOUT
         total = 0.0
         for j in range(ND):
@@ -447,7 +449,7 @@ def _safe(name: str) -> str:
 
 
 #: Rows of the scratch array of :func:`_batch_template`.
-N_WORK = 33
+N_WORK = 34
 
 
 def work_shape(sizes: dict[str, int]) -> tuple[int, int]:
@@ -471,9 +473,38 @@ def layout(model, damper, sensors) -> dict[str, int]:
             "n_out": K.N_OUT + N_SIG_COLS * nout + N_DAMP_COLS * nd, "n_hist": 1 + nout + nd}
 
 
+def source_key(func) -> str | None:
+    """A short hash of the source file that defines ``func`` (a compiled piece of a model,
+    law, damper or sensor chain), or None when it has no file (then its kernels are not
+    cached on disk: a changed function would be served stale)."""
+    import hashlib
+    from pathlib import Path
+
+    code = getattr(getattr(func, "py_func", func), "__code__", None)
+    path = Path(code.co_filename) if code is not None else None
+    if path is None or not path.is_file():
+        return None
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:12]
+
+
+def _part_key(part, funcs) -> str | None:
+    """``""`` for raildamp's own pieces (its cache folder is keyed by its source), a source
+    hash for a user's, None for one that cannot be cached."""
+    if getattr(part, "builtin", False):
+        return ""
+    keys = [source_key(f) for f in funcs if f is not None]
+    if any(k is None for k in keys):
+        return None
+    names = [getattr(f, "py_func", f).__qualname__ for f in funcs if f is not None]
+    return "".join(keys) + ",".join(names) + getattr(part, "name", "")
+
+
 def build(model, law, damper, sensors):
-    """The compiled batch kernel of one combination (made once per process; cached on
-    disk when model, law, damper and sensors are all raildamp's own)."""
+    """The compiled batch kernel of one combination, made once per process and cached on
+    disk (a user's model, law, damper or sensor chain by the hash of its source file;
+    one without a file is compiled in every process)."""
+    import hashlib
+
     from ..control import UserLaw
     from ..control.vector import VectorLaw
 
@@ -483,12 +514,18 @@ def build(model, law, damper, sensors):
     with _LOCK:
         if key in _KERNELS:
             return _KERNELS[key]
-        cache = bool(model.builtin and not user and damper.builtin and sensors.builtin)
+        parts = [_part_key(model, (model.accelerations, model.outputs, model.measurements)),
+                 "" if not user else _part_key(None, (law.kernel,)),
+                 _part_key(damper, (damper.force, damper.derivatives)),
+                 _part_key(sensors, (sensors.measure, sensors.derivatives, sensors.sample))]
+        cache = all(p is not None for p in parts)
         jitted = not numba.config.DISABLE_JIT
         sizes = layout(model, damper, sensors)
         refs = [model.output_index(n) if n else -1 for n in model.reference_outputs]
-        name = _safe(f"gen_{model.name}_{law.name if not user else 'user'}_{damper.key()}_"
-                     f"{sensors.key()}")
+        name = f"gen_{model.name}_{law.name}_{damper.key()}_{sensors.key()}"
+        if cache and any(parts):  # a user's piece: its source hash names the kernel
+            name += "_" + hashlib.sha256("".join(parts).encode()).hexdigest()[:12]
+        name = _safe(name)
         fixed = dict(NQ=sizes["nq"], ND=sizes["nd"], NIN=sizes["nin"], NOUT=sizes["nout"],
                      NMX=sizes["nmx"], NZD=sizes["nzd"], NZS=sizes["nzs"], NMEM=sizes["nmem"],
                      REF_D=refs[0], REF_V=refs[1], REF_A=refs[2], ACCEL=model.accelerations,

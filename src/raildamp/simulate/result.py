@@ -79,6 +79,9 @@ class SimulationResult:
         Names of the history columns.
     dampers : tuple of str
         The model's dampers (per-damper metrics: :meth:`damper_metric`).
+    reference_outputs : tuple of str
+        The model outputs behind the ``rms_*`` columns: the reference body's
+        displacement, velocity and acceleration.
     """
 
     laws: tuple[str, ...]
@@ -94,6 +97,7 @@ class SimulationResult:
     signals: tuple[str, ...] = ()
     history_signals: tuple[str, ...] = K.HISTORY_SIGNALS
     dampers: tuple[str, ...] = ("secondary",)
+    reference_outputs: tuple[str, str, str] = ("y1_m", "v1_m_s", "a1_m_s2")
 
     # -- metrics -------------------------------------------------------------------------
     def _rms(self, col: int) -> np.ndarray:

@@ -244,7 +244,8 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         if continue_from is not None and continue_from.settings.get("model") != model.name:
             raise ParameterError("continue_from must be a result of the same model")
         out = _run_generic(controllers, packed_exc, n_case, model=model, damper=damper,
-                           sensors=sensors, speed_m_s=speed_m_s, **run)
+                           sensors=sensors, speeds_m_s=_case_speeds(excitation, speed_m_s),
+                           **run)
     raw, final_state, history, signals, hist_names = out
     t_end = time.perf_counter()
 
@@ -266,6 +267,7 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         end_step=k_offset + n_steps,
         signals=signals, history_signals=hist_names,
         dampers=tuple(d.name for d in model.dampers),
+        reference_outputs=tuple(model.reference_outputs),
     )
     bad = np.argwhere(result.status != K.STATUS_OK)
     if bad.size and on_divergence == "raise":
@@ -299,6 +301,17 @@ def uses_quarter_kernel(model, damper, sensors, controllers) -> bool:
         return False
     user = {id(c.law.kernel) for c in controllers if isinstance(c.law, UserLaw)}
     return not user or (len(user) == 1 and all(isinstance(c.law, UserLaw) for c in controllers))
+
+
+def _case_speeds(excitation, speed_m_s):
+    """The speed of each case [m/s]: ``speed_kmh`` if given, else the excitation's
+    ``speed_kmh`` case labels (a track at several speeds), else None."""
+    if speed_m_s is not None:
+        return np.full(excitation.n_cases, speed_m_s)
+    labels = excitation.case_labels().get("speed_kmh")
+    if labels is None:
+        return None
+    return np.asarray(labels, dtype=float) / 3.6
 
 
 def _chunk_bounds(n_units: int, chunks, progress) -> np.ndarray:
@@ -360,7 +373,7 @@ def _run_quarter(controllers, packed_exc, n_case, *, dt, k_offset, n_steps, k0, 
             states[keep].reshape(n_ctrl, n_case, K.N_STATE), hist, (), K.HISTORY_SIGNALS)
 
 
-def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, speed_m_s, dt,
+def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, speeds_m_s, dt,
                  k_offset, n_steps, k0, ctrl_steps, sampled, hist_every, continue_from,
                  progress, chunks):
     """Pack and run a batch on the generic kernels (one per law of the batch)."""
@@ -369,7 +382,8 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
     sizes = G.layout(model, damper, sensors)
     n_ctrl = len(controllers)
     n_rows = n_ctrl * n_case
-    delays = np.array([i.delay_s(speed_m_s) for i in model.inputs])
+    speeds = [None] * n_case if speeds_m_s is None else list(speeds_m_s)
+    delays = np.array([[i.delay_s(v) for i in model.inputs] for v in speeds])
     if continue_from is not None and packed_exc.kind[0] == EXC_SAMPLED and delays.any():
         raise ParameterError("a continued run of a sampled input cannot delay its inputs "
                              "(the samples before the chunk are not kept)")
@@ -417,7 +431,7 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
     tasks = [(i, lo, min(lo + step, (i + 1) * n_case)) for i in range(n_ctrl)
              for lo in range(i * n_case, (i + 1) * n_case, step)]
 
-    delays_rows = np.ascontiguousarray(np.broadcast_to(delays, (n_rows, delays.size)))
+    delays_rows = np.ascontiguousarray(np.tile(delays, (n_ctrl, 1)))
 
     work_shape = G.work_shape(sizes)
 

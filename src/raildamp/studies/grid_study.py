@@ -384,7 +384,8 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
     t0 = time.perf_counter()
     groups = config.groups()
     sim = config.simulation
-    check_step_size([g["params"] for g in groups], sim["dt"], max(config.frequency_hz))
+    check_step_size([g["params"] for g in groups], sim["dt"], max(config.frequency_hz),
+                    model=sim.get("model"))
     laws = config.law_values
     items = [(g["index"], laws, config.frequency_hz, g["params"], g["amplitude"], sim)
              for g in groups]

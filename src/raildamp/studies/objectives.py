@@ -42,15 +42,19 @@ DIVERGED_PENALTY = 1.0e6
 #: bigger generations are run as several batches of whole rows (same numbers).
 HISTORY_BYTES_PER_BATCH = 64e6
 
-_SIM_KEYS = ("duration", "dt", "evaluation", "controller_period", "settle")
+_SIM_KEYS = ("duration", "dt", "evaluation", "controller_period", "settle", "model")
 
 
 def simulation_settings(*, duration: float = 100.0, dt: float = 1e-3, evaluation: str = "stage",
-                        controller_period: float | None = None, settle: float = 0.0) -> dict:
-    """The simulation keywords an objective is evaluated with, as a plain dict."""
+                        controller_period: float | None = None, settle: float = 0.0,
+                        model: str | None = None) -> dict:
+    """The simulation keywords an objective is evaluated with, as a plain dict (the model
+    by its registered name, so that the dict travels to Dask workers)."""
+    from ..models import DEFAULT_MODEL
+
     return {"duration": float(duration), "dt": float(dt), "evaluation": str(evaluation),
             "controller_period": None if controller_period is None else float(controller_period),
-            "settle": float(settle)}
+            "settle": float(settle), "model": str(model or DEFAULT_MODEL)}
 
 
 @dataclass(frozen=True)
@@ -189,13 +193,12 @@ class ComfortObjective:
 
     def reduce(self, result) -> np.ndarray:
         from ..metrics.comfort import weighted_rms
-        from ..simulate._kernel import HISTORY_SIGNALS
 
         dt = result.settings["dt_s"]
         fs = 1.0 / (dt * self.history_every)
         hist = result.history
-        col = HISTORY_SIGNALS.index("a1_m_s2")
-        t = hist[0, 0, :, HISTORY_SIGNALS.index("time_s")]
+        col = result.history_signals.index(result.reference_outputs[2])  # carbody ÿ
+        t = hist[0, 0, :, result.history_signals.index("time_s")]
         keep = t > result.settings["settle_s"] + result.settings["start_time_s"] + 1e-12
         out = np.empty(hist.shape[0])
         for i in range(hist.shape[0]):

@@ -59,9 +59,19 @@ class SweepResult:
             self.result.save(path)
 
 
-def carbody_resonance_hz(params: ParameterSet) -> float:
-    """First (carbody) mode of the coupled undamped model [Hz] (1.521 Hz for Table 1)."""
-    return QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+def carbody_resonance_hz(params: ParameterSet, *, model=None) -> float:
+    """The model's lowest undamped mode [Hz] (the quarter model's carbody mode: 1.521 Hz
+    for Table 1), from its linearisation with the dampers at 0."""
+    from ..models import get_model
+
+    m = get_model(model)
+    if m.name == "quarter-lateral":
+        return QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+    import scipy.linalg
+
+    lin = m.linearise(params, 0.0)
+    w2 = scipy.linalg.eigh(lin.stiffness, lin.mass, eigvals_only=True)
+    return float(np.sqrt(w2[w2 > 0].min()) / (2 * np.pi))
 
 
 def _crossover_grid_ok(frequency_hz: np.ndarray, resonance_hz: float) -> bool:
@@ -72,7 +82,7 @@ def _crossover_grid_ok(frequency_hz: np.ndarray, resonance_hz: float) -> bool:
 def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: ParameterSet | None = None,
               duration: float = 100.0, dt: float = 1e-3, amplitude: float = 0.005,
               evaluation: str = "stage", controller_period: float | None = None,
-              settle: float = 0.0, history_every: int | None = None,
+              settle: float = 0.0, history_every: int | None = None, model=None,
               progress: Callable[[int, int], None] | None = None) -> SweepResult:
     """Run a stepped-sine sweep of ``laws`` over ``frequency_hz``.
 
@@ -80,6 +90,8 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
     the first crossover, above the carbody resonance, of their component laws'
     transmissibility curves, computed first on the sweep's own grid (or, if that grid is
     too coarse or narrow, on ``CROSSOVER_FALLBACK_GRID_HZ``) with the same settings.
+    ``model`` is the vehicle model (a name or a :class:`~raildamp.models.VehicleModel`;
+    default ``quarter-lateral``).
 
     Returns
     -------
@@ -92,10 +104,10 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
         raise ParameterError("no law given")
     freqs = np.asarray(SteppedSine(frequency_hz, amplitude=amplitude).frequency_hz)
     sim = dict(duration=duration, dt=dt, evaluation=evaluation,
-               controller_period=controller_period, settle=settle)
+               controller_period=controller_period, settle=settle, model=model)
 
     unresolved = [l for l in laws if l.selector and getattr(params.control, l.selector) is None]
-    resonance = carbody_resonance_hz(params)
+    resonance = carbody_resonance_hz(params, model=model)
     use_sweep_grid = _crossover_grid_ok(freqs, resonance)
     cross_grid = freqs if use_sweep_grid else CROSSOVER_FALLBACK_GRID_HZ
 

@@ -354,7 +354,7 @@ class TuneConfig:
         from ..simulate import check_step_size
 
         check_step_size([self.space.base], self.simulation["dt"],
-                        self.objective.max_frequency_hz())
+                        self.objective.max_frequency_hz(), model=self.simulation.get("model"))
 
 
 @dataclass(frozen=True)
