@@ -60,7 +60,11 @@ def test_generic_kernel_equals_the_quarter_kernel(law):
         assert _rel(gs[..., [0, 2, 1, 3, 4]], fs[..., [K.S_Y1, K.S_V1, K.S_Y2, K.S_V2, K.S_E]]) \
             < 1e-9
         assert gen.history_signals == fast.history_signals == K.HISTORY_SIGNALS
-        assert _rel(gen.history, fast.history) < 1e-9
+        # each history signal to 1e-9 of its own range (pointwise near its zero crossings
+        # the relative difference of rounding is larger)
+        scale = np.max(np.abs(fast.history), axis=(0, 1, 2))
+        assert np.all(np.max(np.abs(gen.history - fast.history), axis=(0, 1, 2))
+                      <= 1e-9 * scale)
         for name in ("y1_m", "v1_m_s", "a1_m_s2"):  # the per-signal sums agree too
             assert _rel(gen.signal_rms(name), fast.signal_rms(name)) < 1e-10
 
@@ -161,15 +165,18 @@ def test_passive_steady_state_equals_the_linearisation(index):
     # sine is then exactly amplitude/√2
     freqs = np.array([1.25, 2.0, 5.0, 12.5])
     amplitude, speed = 0.005, 30.0
-    res = rd.simulate(["passive"], rd.SteppedSine(freqs, amplitude=amplitude), model=model,
-                      duration=40.0, settle=20.0, speed_kmh=speed * 3.6)
     lin = model.linearise(rd.ParameterSet(), rd.ParameterSet().vehicle.secondary_damping,
                           speed_m_s=speed)
     h = np.abs(lin.frequency_response(freqs))
-    for k, coord in enumerate(model.coordinates[:2]):
-        name = [s.name for s in model.output_signals if s.name.startswith(coord.name)][0]
-        got = res.signal_rms(name)[0] * math.sqrt(2.0) / amplitude
-        np.testing.assert_allclose(got, h[:, k], rtol=1e-4, err_msg=f"{model.name} {name}")
+    # the quarter kernel (the quarter model's default) sums the carbody only
+    for engine, n_coords in (("auto", 1), ("generic", 2)):
+        res = rd.simulate(["passive"], rd.SteppedSine(freqs, amplitude=amplitude), model=model,
+                          duration=40.0, settle=20.0, speed_kmh=speed * 3.6, engine=engine)
+        for k, coord in enumerate(model.coordinates[:n_coords]):
+            name = [s.name for s in model.output_signals if s.name.startswith(coord.name)][0]
+            got = res.signal_rms(name)[0] * math.sqrt(2.0) / amplitude
+            np.testing.assert_allclose(got, h[:, k], rtol=1e-4,
+                                       err_msg=f"{model.name} {name} {engine}")
 
 
 @pytest.mark.parametrize("index", [0, 1, 2], ids=["quarter-lateral", "example", "delayed"])
@@ -215,17 +222,21 @@ def test_model_modes_and_step_check_come_from_the_linearisation():
 
 @pytest.mark.slow
 def test_lag_damper_tends_to_the_ideal_damper_at_first_order():
+    # skyhook: the coefficient is a continuous function of the state where it is not
+    # clipped, so the lag's error is O(τ). (A selector law such as new SH–DV can chatter
+    # between its parts; the limit τ → 0 of the lagged system is then a sliding motion,
+    # not the ideal damper's run: about 1 % apart here.)
     exc = rd.SteppedSine([1.5, 6.0])
     kw = dict(params=PARAMS, duration=2.0, dt=2e-4)
-    ideal = rd.simulate(["sh", "new-sh-dv"], exc, **kw)
+    ideal = rd.simulate(["sh"], exc, **kw)
     errors = []
-    for tau in (4e-3, 2e-3, 1e-3):
-        lag = rd.simulate(["sh", "new-sh-dv"], exc, damper=LagDamper(tau_s=tau), **kw)
-        errors.append(np.max(np.abs(lag.rms_acceleration_m_s2 / ideal.rms_acceleration_m_s2
-                                    - 1.0)))
-    ratios = [errors[0] / errors[1], errors[1] / errors[2]]
-    assert all(1.6 < r < 2.5 for r in ratios), (errors, ratios)  # first order in τ
-    assert errors[-1] < 0.02
+    for tau in (2e-3, 1e-3, 5e-4):
+        lag = rd.simulate(["sh"], exc, damper=LagDamper(tau_s=tau), **kw)
+        errors.append(np.abs(lag.rms_acceleration_m_s2 / ideal.rms_acceleration_m_s2 - 1)[0])
+    errors = np.array(errors)
+    ratios = errors[:-1] / errors[1:]
+    assert np.all((ratios > 1.7) & (ratios < 2.3)), (errors, ratios)  # first order in τ
+    assert np.all(errors[-1] < 0.002)
 
 
 def test_lag_damper_never_injects_energy_and_its_coefficient_stays_in_range():

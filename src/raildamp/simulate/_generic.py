@@ -367,6 +367,9 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             if not ok:
                 fail = kg + 1
                 break
+            if k + 1 == k0:  # the metric window starts: energy from here
+                for j in range(ND):
+                    energy_k0[j] = z[o_e + j]
             if k + 1 > k0:
                 _accumulate(out, r, sig, m, c, force, u[0], aw, cmin, cmax)
             if hist_every > 0 and (k + 1) % hist_every == 0:
