@@ -356,3 +356,22 @@ def test_models_and_info_come_from_the_model(capsys):
     assert main(["sweep", "--model", "quater", "--freqs", "1"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "did you mean 'quarter-lateral'" in err[0]
+
+
+def test_commands_that_simulate_take_a_model(capsys, tmp_path):
+    from raildamp.cli import main
+    from raildamp.models import register_model
+
+    register_model(TwoInputs(), replace=True)
+    assert main(["reproduce", "--model", "test-two-inputs", "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "reproduce runs the paper's quarter-lateral model" in err[0]
+    assert not (tmp_path / "r").exists()
+    assert main(["tune", "--law", "sh", "--dask", "local", "--model-file", str(EXAMPLE),
+                 "--out", str(tmp_path / "t")]) == 2
+    assert "--model-file cannot be used with --dask" in capsys.readouterr().err
+    study = tmp_path / "s.toml"
+    study.write_text('[study]\nname = "m"\nlaws = ["sh"]\n[simulation]\n'
+                     'model = "quarter-lateal"\nduration = 1.0\n[vary]\ncmax = [40000.0]\n')
+    assert main(["study", str(study), "--out", str(tmp_path / "s")]) == 2
+    assert "did you mean 'quarter-lateral'" in capsys.readouterr().err

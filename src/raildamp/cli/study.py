@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, progress_bar
+from ._common import add_dask_options, add_model_options, progress_bar, resolve_model
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -28,6 +28,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", default=None,
                    help="output folder (default study-NAME)")
     add_dask_options(p)
+    add_model_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     p.set_defaults(run=run)
 
@@ -36,7 +37,19 @@ def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.grid_study import _require_pyarrow, load_study, run_study
 
+    from ..errors import ConfigError
+
+    if args.dask and args.model_file:
+        raise ConfigError("--model-file cannot be used with --dask (the workers would not "
+                          "have the model); register the model in a package the workers import")
+    if args.model_file:
+        resolve_model(args)  # registers the file's models before the study names one
     config = load_study(args.config)
+    if args.model is not None or args.model_file:
+        import dataclasses
+
+        config = dataclasses.replace(config, simulation={**config.simulation,
+                                                         "model": resolve_model(args)})
     groups = config.groups()  # validates every combination before anything runs
     _require_pyarrow()
     out = args.out or f"study-{config.name}"

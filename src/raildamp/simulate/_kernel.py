@@ -676,8 +676,36 @@ def run_blocks(kernel_of, batch: KernelBatch, n_threads: int) -> int:
         if width < LANES:  # copy the lone scenario to the block's padding lanes
             batch.copy_lane(lo, lo + width, lo + LANES)
 
+    loader = _preload([(k, batch.block_arguments(b, lo, lo + w) + (w,))
+                       for b, lo, w, k in plan])
     run_tasks(one, plan, n_threads)
+    if loader is not None:
+        loader.join()
     return 0
+
+
+def _preload(calls):
+    """Load (or compile) the kernels of a plan after its first, in a thread of their own, in
+    the order the plan needs them: loading a cached kernel takes the GIL for tens of ms,
+    which then overlaps the blocks already running (compiled code releases the GIL)."""
+    seen, todo = set(), []
+    for kernel, args in calls:
+        if id(kernel) not in seen:
+            seen.add(id(kernel))
+            todo.append((kernel, args))
+    if numba.config.DISABLE_JIT or len(todo) < 2:
+        return None
+
+    def load():
+        for kernel, args in todo[1:]:
+            try:
+                kernel.compile(tuple(numba.typeof(a) for a in args))
+            except Exception:  # pragma: no cover - the call itself will compile or raise
+                return
+
+    thread = threading.Thread(target=load, daemon=True)
+    thread.start()
+    return thread
 
 
 def run_tasks(one, tasks, n_threads: int) -> None:

@@ -14,7 +14,7 @@ the laws, and in ``[vary]`` the variables to sweep; the study runs every combina
     fmax = 20.0
     count = 40
 
-    [simulation]           # duration, dt, evaluation, controller_period, settle
+    [simulation]           # duration, dt, evaluation, controller_period, settle, model
     duration = 100.0
 
     [excitation]
@@ -70,7 +70,7 @@ METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
 _SECTIONS = {
     "study": ("name", "laws", "metric"),
     "frequencies": ("fmin", "fmax", "count", "log", "freqs"),
-    "simulation": ("duration", "dt", "evaluation", "controller_period", "settle"),
+    "simulation": ("duration", "dt", "evaluation", "controller_period", "settle", "model"),
     "excitation": ("amplitude",),
     "parameters": ("file", "source", "vehicle", "damper", "control"),
     "vary": None,
@@ -253,6 +253,10 @@ def study_from_dict(data: dict, *, base_dir: str | os.PathLike = ".",
 
         if sdata["evaluation"] not in EVALUATION_MODES:
             raise did_you_mean(sdata["evaluation"], EVALUATION_MODES, what="evaluation mode")
+    if "model" in sdata:
+        from ..models import get_model
+
+        sdata["model"] = get_model(str(sdata["model"])).name  # a registered model, by name
     sim = simulation_settings(**sdata)
     amplitude = _number("[excitation] amplitude",
                         data.get("excitation", {}).get("amplitude", 0.005))
