@@ -375,3 +375,22 @@ def test_commands_that_simulate_take_a_model(capsys, tmp_path):
                      'model = "quarter-lateal"\nduration = 1.0\n[vary]\ncmax = [40000.0]\n')
     assert main(["study", str(study), "--out", str(tmp_path / "s")]) == 2
     assert "did you mean 'quarter-lateral'" in capsys.readouterr().err
+
+
+def test_built_in_and_user_laws_share_one_protocol_and_metadata_lives_on_the_law():
+    from raildamp.control import Law, get_law
+    from raildamp.control.base import law_by_id
+
+    @numba.njit
+    def law(d, vr, v_body, a_body, p):
+        return p[0]
+
+    for item in (get_law("new-sh-dv"), UserLaw("u", law)):
+        assert isinstance(item, Law)
+        assert item.pack(PARAMS)[:2].tolist() == [PARAMS.damper.cmin, PARAMS.damper.cmax]
+    uses = [l.name for l in list_laws() if l.uses_acceleration]
+    assert uses == ["sh-dv", "new-sh-dv", "add", "sh-add"]
+    assert [l.name for l in list_laws() if l.split] == ["sh-dv", "new-sh-dv"]
+    assert [l.name for l in list_laws() if l.region_schedules] == ["new-sh", "new-dv",
+                                                                     "new-sh-dv"]
+    assert all(law_by_id(l.law_id) is l for l in list_laws())

@@ -33,6 +33,7 @@ from . import (  # noqa: F401  (registration order = law ids)
 from .base import (
     PAPER_LAWS as PAPER_LAWS,
     ControlLaw as ControlLaw,
+    Law as Law,
     get_law as get_law,
     list_laws as list_laws,
     pack_parameters as pack_parameters,

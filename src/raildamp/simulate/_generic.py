@@ -128,6 +128,19 @@ def excite(kind, e, inputs, row, t, t_local, inv_half):
     return y, (b - a) * inv_half, acc * inv_half * inv_half
 
 
+@jit(forceinline=True, _nrt=False)
+def _stage_state(q, qd, z, v, a, dz, h, v_keep, sq, sqd, sz):
+    """The next stage's state ``x + h·k``: ``q + h·v``, ``q̇ + h·a``, ``z + h·ż``; the rate
+    ``v`` used is kept in ``v_keep`` (``v`` may be ``sqd`` itself: read before written)."""
+    for i in range(q.shape[0]):
+        vi = v[i]
+        v_keep[i] = vi
+        sq[i] = q[i] + h * vi
+        sqd[i] = qd[i] + h * a[i]
+    for i in range(z.shape[0]):
+        sz[i] = z[i] + h * dz[i]
+
+
 @jit(forceinline=True)
 def _dot(g, j, v):
     """``g[j]·v`` (row ``j`` of a geometry matrix times a vector)."""
@@ -250,7 +263,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
     z4 = work[13, :nz]
     v2 = work[14, :NQ]
     v3 = work[15, :NQ]
-    v4 = work[16, :NQ]
+    vq = work[16, :NQ]  # the stage-1 rate (q̇ itself) lands here unused
     qh = work[17, :NQ]
     c_hold = work[18, :ND]
     c = work[19, :ND]
@@ -315,35 +328,20 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                 SSAMPLE(m, z, ND * NZD, mem, ps, kg)
                 if hold:
                     LAWS(z, m, mm, pl, ps, mem, c_hold)
-            # stage 1 (the rate of q at a stage is that stage's q̇)
+            # RK4; the rate of q at a stage is that stage's q̇ (kept as v2, v3 for the sum)
             DERIV(q, qd, z, u0, ud0, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m, mm,
                   c, force, ceff, a1, z1)
-            for i in range(NQ):
-                sq[i] = q[i] + half * qd[i]
-                sqd[i] = qd[i] + half * a1[i]
-            for i in range(nz):
-                sz[i] = z[i] + half * z1[i]
+            _stage_state(q, qd, z, qd, a1, z1, half, vq, sq, sqd, sz)
             DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
                   mm, c, force, ceff, a2, z2)
-            for i in range(NQ):
-                v2[i] = sqd[i]
-                sq[i] = q[i] + half * v2[i]
-                sqd[i] = qd[i] + half * a2[i]
-            for i in range(nz):
-                sz[i] = z[i] + half * z2[i]
+            _stage_state(q, qd, z, sqd, a2, z2, half, v2, sq, sqd, sz)
             DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
                   mm, c, force, ceff, a3, z3)
-            for i in range(NQ):
-                v3[i] = sqd[i]
-                sq[i] = q[i] + dt * v3[i]
-                sqd[i] = qd[i] + dt * a3[i]
-            for i in range(nz):
-                sz[i] = z[i] + dt * z3[i]
+            _stage_state(q, qd, z, sqd, a3, z3, dt, v3, sq, sqd, sz)
             DERIV(sq, sqd, sz, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
                   mm, c, force, ceff, a4, z4)
             for i in range(NQ):
-                v4[i] = sqd[i]
-                q[i] = q[i] + sixth * (qd[i] + 2.0 * (v2[i] + v3[i]) + v4[i])
+                q[i] = q[i] + sixth * (qd[i] + 2.0 * (v2[i] + v3[i]) + sqd[i])
                 qd[i] = qd[i] + sixth * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i])
             for i in range(nz):
                 z[i] = z[i] + sixth * (z1[i] + 2.0 * (z2[i] + z3[i]) + z4[i])
