@@ -66,8 +66,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
-    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
-          f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
+    kernel_s = sweep.result.provenance.get("kernel_time_s", 0.0)
+    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s on "
+          f"{sim.get('model', 'quarter-lateral')}: {time.perf_counter() - t0:.2f} s "
+          f"(engine {kernel_s:.2f} s)", file=sys.stderr)
     if args.out:
         sweep.save(args.out)
     else:

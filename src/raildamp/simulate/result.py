@@ -318,8 +318,9 @@ def concat_rows(results: "list[SimulationResult]") -> SimulationResult:
     if all(r.history is not None for r in results):
         hist = np.concatenate([r.history for r in results])
     prov = dict(first.provenance)
-    for key in ("wall_time_s", "kernel_time_s", "scenario_steps"):
-        prov[key] = sum(r.provenance.get(key, 0) for r in results)
+    runs = list({id(r.provenance): r.provenance for r in results}.values())  # rows of one
+    for key in ("wall_time_s", "kernel_time_s", "scenario_steps"):      # run share one
+        prov[key] = sum(p.get(key, 0) for p in runs)
     return SimulationResult(
         laws=sum((r.laws for r in results), ()),
         labels=sum((r.labels for r in results), ()),
