@@ -237,12 +237,19 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
                sampled=evaluation == "sampled", hist_every=int(history_every or 0),
                continue_from=continue_from, progress=progress, chunks=chunks)
     fast = engine == "auto" and uses_quarter_kernel(model, damper, sensors, controllers)
+    if continue_from is not None:
+        prev = continue_from.settings
+        same = (prev.get("engine", "quarter-kernel") == ("quarter-kernel" if fast else "generic")
+                and prev.get("model", "quarter-lateral") == model.name
+                and prev.get("damper", {}).get("name", "ideal") == damper.name
+                and prev.get("sensors", {}).get("name", "perfect") == sensors.name)
+        if not same:
+            raise ParameterError("continue_from must be a run of the same model, damper, "
+                                 "sensor chain and engine")
     t_kernel = time.perf_counter()
     if fast:
         out = _run_quarter(controllers, packed_exc, n_case, **run)
     else:
-        if continue_from is not None and continue_from.settings.get("model") != model.name:
-            raise ParameterError("continue_from must be a result of the same model")
         out = _run_generic(controllers, packed_exc, n_case, model=model, damper=damper,
                            sensors=sensors, speeds_m_s=_case_speeds(excitation, speed_m_s),
                            **run)
