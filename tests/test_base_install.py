@@ -77,6 +77,7 @@ def test_every_command_runs_on_the_base_install(base_env):
 
     assert "passive" in run("laws").stdout
     assert "Hz" in run("info").stdout
+    assert "quarter-lateral" in run("models").stdout
     rows = list(csv.DictReader(run("sweep", "--law", "passive,sh", "--freqs", "1.5,14.6",
                                    "--duration", "2").stdout.splitlines()))
     assert len(rows) == 4

@@ -7,8 +7,9 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_frequency_options, add_law_option, add_parameter_options, add_simulation_options,
-                      frequencies, plural, positive_number, progress_bar, resolve_parameters,
+from ._common import (add_frequency_options, add_law_option, add_model_options,
+                      add_parameter_options, add_simulation_options, frequencies, plural,
+                      positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
@@ -32,6 +33,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")
     add_simulation_options(p)
+    add_model_options(p)
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
     p.set_defaults(run=run)
@@ -66,9 +68,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
+    kernel_s = sweep.result.provenance.get("kernel_time_s", 0.0)
     print(f"{plural(len(laws), 'law')} × {plural(freqs.size, 'frequency', 'frequencies')} × "
-          f"{args.duration:g} s: "
-          f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
+          f"{args.duration:g} s on {sim.get('model', 'quarter-lateral')}: "
+          f"{time.perf_counter() - t0:.2f} s (engine {kernel_s:.2f} s)", file=sys.stderr)
     if args.out:
         sweep.save(args.out)
     else:
