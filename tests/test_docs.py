@@ -72,8 +72,8 @@ def test_the_changelog_starts_at_0_1_0_and_has_an_unreleased_section():
 #: Project notes that users do not have; nothing shipped may cite them.
 NOT_IN_THE_REPO = re.compile(r"spec §|spec section|peers(\.md)? §|domain\.md|vehicle\.md|"
                              r"\.\./shared")
-#: Owned by the engine rewrite in progress (src/raildamp/control/); fixed there.
-KNOWN = {"src/raildamp/control/new_skyhook.py", "src/raildamp/control/new_displacement_velocity.py"}
+#: Known exceptions (none).
+KNOWN: set[str] = set()
 
 
 def _shipped_text_files():

@@ -15,8 +15,9 @@ def new_dv_damping(d, vr, v_body, a_body, p):
     -----
     ``c = clip(−β·ks·d/vr)`` when ``d·vr < 0``, else ``cmin``, with ``β`` picked by the
     carbody speed ``|ẏ1|`` in five regions split at ``L = (0.0075, 0.025, 0.05, 0.1)`` m/s
-    (borders belong to the lower region). Default ``β = (1, 1.25, 1.5, 1.75, 2)`` (spec §3;
-    the paper's Fig. 5 gives only ×1.75 near the 2nd and ×2 near the 1st resonance).
+    (borders belong to the lower region). Default ``β = (1, 1.25, 1.5, 1.75, 2)`` (the
+    project's reading, ``docs/readings.md``, "Open points and the defaults": the paper's
+    Fig. 5 gives only ×1.75 near the 2nd and ×2 near the 1st resonance).
 
     References
     ----------
