@@ -36,7 +36,7 @@ def test_rk4_converges_with_order_four(frequency_hz):
         every = int(round(4e-3 / dt))
         r = rd.simulate("passive", rd.SteppedSine([frequency_hz]), duration=1.0, dt=dt,
                         history_every=every)
-        return r.history[0, 0][:, [1, 4]]
+        return np.stack([r.history_signal("y1_m")[0, 0], r.history_signal("y2_m")[0, 0]], axis=1)
 
     ref = run(6.25e-5)
     dts = [4e-3, 2e-3, 1e-3, 5e-4]
@@ -96,7 +96,7 @@ def test_user_law_example_runs_and_is_clipped():
     example = _load_example("user_law")
     r = rd.simulate(example.SOFT_SKYHOOK, rd.SteppedSine([1.5, 14.6]), duration=3.0,
                     history_every=1)
-    c = r.history[..., 7]
+    c = r.history_signal("c_n_s_m")
     assert c.min() >= 3333.0 and c.max() <= 5e4
     assert np.all(r.energy_j > 0)
 
@@ -154,13 +154,13 @@ def test_energy_is_dissipated_and_coefficients_stay_in_range(paper_params):
     r = rd.simulate(ALL, rd.SteppedSine([0.8, 1.5, 14.6]), params=paper_params, duration=4.0,
                     history_every=1)
     assert np.all(r.energy_j > 0)
-    c = r.history[..., 7]
+    c = r.history_signal("c_n_s_m")
     semi = [i for i, l in enumerate(r.laws) if l != "passive"]
     assert c[semi].min() >= 3333.0 and c[semi].max() <= 5e4
-    t = r.history[0, 0, :, 0]
+    t = r.history_signal("time_s")[0, 0]
     np.testing.assert_allclose(t, 1e-3 * np.arange(1, t.size + 1), rtol=1e-12)
     # energy integrated by RK4 equals the trapezoidal integral of c·vr² from the histories
-    vr = r.history[..., 2] - r.history[..., 5]
+    vr = r.history_signal("v1_m_s") - r.history_signal("v2_m_s")
     power = c * vr**2
     approx = np.trapezoid(power, dx=1e-3, axis=-1) + 0.5e-3 * power[..., 0]
     # the trapezoid rule is only a cross-check (2 %) where c is continuous in time
@@ -171,7 +171,7 @@ def test_energy_is_dissipated_and_coefficients_stay_in_range(paper_params):
 def test_sampled_evaluation_holds_the_coefficient(paper_params):
     r = rd.simulate("sh", rd.SteppedSine([1.5]), params=paper_params, duration=1.0,
                     evaluation="sampled", controller_period=5e-3, history_every=1)
-    c = r.history[0, 0, :, 7]
+    c = r.history_signal("c_n_s_m")[0, 0]
     # held over each 5-step period: the coefficient of sample k (after step k + 1) changes
     # only when step k + 1 starts a new period, i.e. at k = 5, 10, ...
     changes = np.flatnonzero(np.diff(c)) + 1

@@ -197,6 +197,35 @@ class SimulationResult:
         h = self.history[self.index(law), case]
         return {name: h[:, j].copy() for j, name in enumerate(K.HISTORY_SIGNALS)}
 
+    def history_signal(self, name: str) -> np.ndarray:
+        """One recorded signal of every scenario, by its name in ``HISTORY_SIGNALS``
+        (``time_s``, ``y1_m``, ``v1_m_s``, ``a1_m_s2``, ``y2_m``, ``v2_m_s``, ``yw_m``,
+        ``c_n_s_m``; SI units as named).
+
+        Returns
+        -------
+        ndarray, shape (n_controllers, n_cases, n_samples)
+            A read-only view of :attr:`history` (copy it to change it).
+
+        Raises
+        ------
+        SimulationError
+            If no histories were recorded (simulate with ``history_every=N``).
+        UnknownNameError
+            For an unknown signal name (with a "did you mean").
+        """
+        if self.history is None:
+            from ..errors import SimulationError
+
+            raise SimulationError("no histories recorded; simulate with history_every=N")
+        if name not in K.HISTORY_SIGNALS:
+            from ..errors import did_you_mean
+
+            raise did_you_mean(name, K.HISTORY_SIGNALS, what="history signal")
+        view = self.history[..., K.HISTORY_SIGNALS.index(name)]
+        view.flags.writeable = False
+        return view
+
     def records(self, extras: bool = True) -> list[dict[str, Any]]:
         """One dict per scenario: law, case labels, metrics."""
         columns = CSV_COLUMNS[2:] + (EXTRA_COLUMNS if extras else ())

@@ -189,19 +189,17 @@ class ComfortObjective:
 
     def reduce(self, result) -> np.ndarray:
         from ..metrics.comfort import weighted_rms
-        from ..simulate._kernel import HISTORY_SIGNALS
 
         dt = result.settings["dt_s"]
         fs = 1.0 / (dt * self.history_every)
-        hist = result.history
-        col = HISTORY_SIGNALS.index("a1_m_s2")
-        t = hist[0, 0, :, HISTORY_SIGNALS.index("time_s")]
+        accel = result.history_signal("a1_m_s2")
+        t = result.history_signal("time_s")[0, 0]
         keep = t > result.settings["settle_s"] + result.settings["start_time_s"] + 1e-12
-        out = np.empty(hist.shape[0])
-        for i in range(hist.shape[0]):
+        out = np.empty(accel.shape[0])
+        for i in range(accel.shape[0]):
             a_w = []
-            for j in range(hist.shape[1]):
-                a = hist[i, j, keep, col]
+            for j in range(accel.shape[1]):
+                a = accel[i, j, keep]
                 a_w.append(weighted_rms(a, fs, weighting="wd") if np.all(np.isfinite(a))
                            else np.nan)
             out[i] = np.mean(a_w)
