@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from raildamp.cli import main
+from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
 COLUMNS = ["law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
            "rms_acceleration_m_s2", "transmissibility"]
@@ -41,15 +42,19 @@ def test_sweep_all_reports_the_computed_crossovers(tmp_path, capsys):
     laws = [r["law"] for r in doc["rows"]]
     assert sorted(set(laws)) == sorted(["passive", "sh", "dv", "sh-dv", "new-sh", "new-dv",
                                         "new-sh-dv"])
-    cross = {c["parameter"]: c["frequency_hz"] for c in doc["crossovers"]}
-    assert 1.55 < cross["fc_hz"] < 2.0 and 1.55 < cross["fcn_hz"] < 2.0
-    assert "fc = " in err and "fcn = " in err
+    # the paper's parameters: the cached crossovers of the paper's protocol, not this grid's
+    sel = doc["selector_frequencies"]
+    assert sel["fc_hz"]["value_hz"] == PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"]
+    assert sel["fcn_hz"]["value_hz"] == PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"]
+    assert sel["fc_hz"]["source"] == sel["fcn_hz"]["source"] == "cached"
+    assert sel["fc_hz"]["components"] == ["sh", "dv"] and sel["fc_hz"]["protocol"]["count"] == 200
+    assert "fc = 1.7659 Hz (cached" in err and "fcn = 1.7339 Hz (cached" in err
 
 
 def test_given_fc_is_used_not_computed(capsys):
     code, out, err = run_cli(capsys, "sweep", "--law", "sh-dv", "--fc", "1.74", "--freqs", "2",
                              "--duration", "2")
-    assert code == 0 and "crossover" not in err
+    assert code == 0 and "crossover" not in err and "fc = 1.7400 Hz (given)" in err
     assert out.splitlines()[0].split(",")[:6] == COLUMNS
 
 

@@ -24,9 +24,8 @@ from raildamp.metrics.comfort import en12299_lateral, sperling_wz, weighted_rms
 from raildamp.models import QuarterLateralModel
 from raildamp.parameters import ParameterSet
 from raildamp.studies import ride as ride_mod
-from raildamp.studies.ride import (PAPER_SELECTOR_FREQUENCIES_HZ, RIDE_COLUMNS,
-                                   random_input_transmissibility, resolve_selector_frequencies,
-                                   run_ride)
+from raildamp.studies.ride import RIDE_COLUMNS, random_input_transmissibility, run_ride
+from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
 FIRST_COLUMNS = ["law", "speed_kmh", "rms_acceleration_m_s2", "wd_rms_m_s2", "sperling_wz",
                  "en12299_lateral"]
@@ -341,38 +340,6 @@ def test_given_profile_too_short_or_with_seed_refused():
         run_ride(["passive"], 160.0, track=tr, duration=10.0, settle=2.0)
     with pytest.raises(ParameterError, match="seed/rng apply"):
         run_ride(["passive"], 10.0, track=tr, duration=10.0, settle=2.0, seed=1)
-
-
-# -------------------------------------------------------------- selector frequencies
-
-
-def test_cached_selector_frequencies_equal_a_fresh_sweep():
-    from raildamp.studies import run_sweep
-
-    sweep = run_sweep(["sh-dv", "new-sh-dv"], np.linspace(0.1, 20, 200), duration=100)
-    assert sweep.params.control.fc_hz == pytest.approx(
-        PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"], rel=1e-9)
-    assert sweep.params.control.fcn_hz == pytest.approx(
-        PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"], rel=1e-9)
-
-
-def test_selector_frequencies_given_cached_or_computed(monkeypatch):
-    params, info = resolve_selector_frequencies(["sh-dv", "passive"], ParameterSet())
-    assert info == {"fc_hz": {"value_hz": PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"],
-                              "source": "cached"}}
-    assert params.control.fcn_hz is None
-    given = ParameterSet().replace(fc_hz=2.0)
-    params, info = resolve_selector_frequencies(["sh-dv", "new-sh-dv"], given)
-    assert params.control.fc_hz == 2.0 and info["fc_hz"]["source"] == "given"
-    assert info["fcn_hz"]["source"] == "cached"
-    # another vehicle: computed by a sweep (coarse grid here, to stay fast)
-    monkeypatch.setitem(ride_mod._SELECTOR_SWEEP, "frequency_hz", (0.5, 6.0, 56))
-    monkeypatch.setitem(ride_mod._SELECTOR_SWEEP, "duration", 30.0)
-    heavy = ParameterSet().replace(carbody_mass=12000.0)
-    params, info = resolve_selector_frequencies(["new-sh-dv"], heavy)
-    assert info["fcn_hz"]["source"] == "crossover"
-    assert 1.0 < params.control.fcn_hz < 3.0
-    assert params.control.fcn_hz != PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"]
 
 
 # ------------------------------------------------------------------ random-input H1

@@ -101,8 +101,10 @@ def test_mixed_law_selector_is_computed_per_scenario_group():
         "vary": {"carbody_mass": {"relative": [0.7, 1.3]}, "amplitude": [0.005]}})
     r = run_study(cfg)
     fc = {row["group"]: row["selector_hz"] for row in r.rows}
-    assert len(r.crossovers) == 2 and fc[0] != fc[1]  # a lighter carbody crosses higher
+    assert len(r.selector_frequencies) == 2 and fc[0] != fc[1]  # lighter crosses higher
     assert fc[0] > fc[1] > 0
+    assert [(s["group"], s["source"], s["value_hz"]) for s in r.selector_frequencies] == \
+        [(0, "crossover", fc[0]), (1, "crossover", fc[1])]
 
 
 def test_cli_study(tmp_path, capsys):

@@ -57,9 +57,11 @@ _LAW_OPTIONS = (
     ("--beta", "beta", number_list, "new DV coefficients, one per region (default 1,1.25,1.5,1.75,2)"),
     ("--beta-thresholds", "beta_thresholds_m_s", number_list,
      "new DV carbody-speed thresholds [m/s] (default 0.0075,0.025,0.05,0.1)"),
-    ("--fc", "fc_hz", positive_number, "SH–DV selector frequency [Hz] (default: SH/DV crossover)"),
+    ("--fc", "fc_hz", positive_number,
+     "SH–DV selector frequency [Hz] (default: the SH/DV crossover on the paper's protocol, "
+     "the same in every command; docs/conventions.md)"),
     ("--fcn", "fcn_hz", positive_number,
-     "new SH–DV selector frequency [Hz] (default: new SH/new DV crossover)"),
+     "new SH–DV selector frequency [Hz] (default: the new SH/new DV crossover, likewise)"),
     ("--fsa", "fsa_hz", positive_number, "SH–ADD selector frequency [Hz] (default 2)"),
     ("--csky", "csky", number, "skyhook constant [N·s/m] (default 50000)"),
     ("--cgnd", "cgnd", number, "groundhook constant [N·s/m] (default 50000)"),

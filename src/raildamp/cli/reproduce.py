@@ -11,10 +11,12 @@ from ._common import add_parameter_options, progress_bar, resolve_parameters
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
 Runs the paper's protocol (spec §3) for its seven laws on the paper's grid (0.1–20 Hz, 200
-frequencies, 100 s each at 1 ms), computes fc (SH vs DV) and fcn (new SH vs new DV) from the
-crossovers of the transmissibility curves, evaluates every claim of the paper against ours,
-repeats the study under four other readings (sampled evaluation, the first half of every run
-discarded, dt halved, the literal Eq. 2), and writes into DIR:
+frequencies, 100 s each at 1 ms), takes fc (SH vs DV) and fcn (new SH vs new DV), unless
+given, from the crossovers of the transmissibility curves on that grid (cached for the
+paper's parameters; the same in every reading and in --quick, docs/conventions.md),
+evaluates every claim of the paper against ours, repeats the study under four other
+readings (sampled evaluation, the first half of every run discarded, dt halved, the
+literal Eq. 2), and writes into DIR:
 
   report.html   one self-contained file (figures embedded), readable offline
   report.md     the same in markdown, with figures/ beside it
@@ -72,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import ConfigError
     from ..studies.report import ours_text, paper_text, write_report
     from ..studies.reproduce import paper_settings, quick_settings, run_reproduction
+    from ..studies.selector import describe_selectors
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
@@ -88,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     repro = run_reproduction(params, settings, on_stage=on_stage,
                              progress=progress if sys.stderr.isatty() else None)
     write_report(repro, out, log_frequency=args.log_frequency, on_stage=on_stage)
+    for line in describe_selectors(repro.main.sweep.selectors):
+        print(line, file=sys.stderr)
     claims = repro.claims
     held = sum(c.holds for c in claims)
     width = max(len(c.statement) for c in claims)

@@ -18,6 +18,9 @@ speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.
 rms_acceleration_m_s2, wd_rms_m_s2, sperling_wz, en12299_lateral, then extras) to stdout, or
 writes --out FILE (.csv or .json); on stderr the best law per index and speed. --track is a
 spectrum name or a CSV file `position_m,alignment_m` (band-limited to the wavelength window).
+Mixed laws without --fc/--fcn use the crossover of their component laws on the paper's
+stepped-sine protocol, as in every command (docs/conventions.md); stderr and the .json say
+which fc and fcn were used and where they came from.
 
 example: raildamp ride --law all --track german-low --speed-kmh 160,250,350 --duration 120 \\
              --seed 1 --out ride.csv --plot
@@ -87,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
+    from ..studies.selector import describe_selectors
     from .sweep import expand_laws
     from .track import (atomic_write_bytes, check_wavelength_window, figure_bytes, plot_path,
                         require_matplotlib)
@@ -125,9 +129,8 @@ def run(args: argparse.Namespace) -> int:
         atomic_write_bytes(plot, figure)
 
     t = result.settings["track"]
-    for key, info in result.selector_frequencies.items():
-        print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
-              file=sys.stderr)
+    for line in describe_selectors(result.selector_frequencies):
+        print(line, file=sys.stderr)
     print(f"track {t['track_spectrum'] or args.track} ({t['track_method']}, seed "
           f"{t['track_seed']}, λ {lo:g}-{hi:g} m, rms {t['track_rms_m'] * 1e3:.3g} mm over "
           f"{t['track_length_m']:.6g} m)", file=sys.stderr)

@@ -12,8 +12,11 @@ DESCRIPTION = """\
 Run every combination of the variables in the study file's [vary] table (any vehicle,
 damper or control parameter, the input amplitude, or the law), each as a stepped-sine
 sweep over its frequency grid; write one tidy table (results.csv, results.parquet: one row
-per scenario, law and frequency), study.json (resolved study, crossovers, provenance) and
-plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
+per scenario, law and frequency), study.json (resolved study, selector frequencies,
+provenance) and plots/<variable>.png (the metric's band mean against each variable) to
+--out DIR. A mixed law's unset fc/fcn is, per scenario group, the crossover of its
+component laws on the paper's protocol, as in every command (docs/conventions.md); stderr,
+the selector_hz column and study.json say which was used and where it came from.
 See examples/study_load.toml and docs/tuning.md.
 
 example: raildamp study examples/study_load.toml --out study-load
@@ -35,6 +38,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.grid_study import _require_pyarrow, load_study, run_study
+    from ..studies.selector import SelectorFrequency
 
     config = load_study(args.config)
     groups = config.groups()  # validates every combination before anything runs
@@ -48,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
             progress_bar("study") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot)
+    for rec in result.selector_frequencies:
+        print(f"group {rec['group']}: {SelectorFrequency.from_dict(rec).describe(detail=False)}",
+              file=sys.stderr)
     print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "
           f"{out}/results.parquet", file=sys.stderr)
     return 0

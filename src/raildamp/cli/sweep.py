@@ -17,7 +17,10 @@ Stepped-sine sweep: one run per frequency with yw = A·sin(2πft) from rest, met
 run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
 (.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
-component laws, reported on stderr.
+component laws' transmissibility on the paper's protocol (0.1-20 Hz, 200 frequencies,
+100 s, dt 1 ms, stage; cached for the paper's parameters), whatever this sweep's grid and
+settings, as in every command (docs/conventions.md). stderr and the .json say which fc
+and fcn were used and where they came from.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
 """
@@ -50,6 +53,7 @@ def expand_laws(names) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     from ..studies import run_sweep
+    from ..studies.selector import describe_selectors
 
     laws = expand_laws(args.law)
     freqs = frequencies(args)
@@ -61,10 +65,8 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar("sweep") as bar:
         sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude,
                           progress=bar.callback, **sim)
-    for c in sweep.crossovers:
-        print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
-              f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
-              f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
+    for line in describe_selectors(sweep.selectors):
+        print(line, file=sys.stderr)
     print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
           f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
     if args.out:

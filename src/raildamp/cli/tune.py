@@ -16,7 +16,9 @@ Optimise the free parameters of one law within bounds: csky, the new SH gains α
 new DV gains β (monotone in carbody speed and >= 1 by construction), their region
 thresholds (--tune-thresholds), the selector frequency fc/fcn of a mixed law, and the
 others a law reads (cgnd, hybrid_weight, fsa). Each generation is one compiled batch
-(or one chunk per worker with --dask). The paper default is evaluated first.
+(or one chunk per worker with --dask). The paper default is evaluated first; a mixed
+law's unset fc/fcn there is the crossover of its component laws on the paper's protocol,
+as in every command (docs/conventions.md), and stderr and summary.json say which.
 
 Writes to --out DIR: history.csv (every evaluation), summary.json (objective_default,
 objective_best, best parameters), best.toml (for sweep --params), convergence.png, and
@@ -131,6 +133,7 @@ def build_config(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
+    from ..studies.selector import describe_selectors
     from ..studies.tune import check_resumable, run_tune
 
     config = build_config(args)
@@ -151,6 +154,8 @@ def run(args: argparse.Namespace) -> int:
             bar.close()
     if result.resumed:
         print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
+    for line in describe_selectors(result.selector_frequencies):
+        print(f"default {line}", file=sys.stderr)
     print(f"{result.evaluations} evaluations in {result.generations} generations "
           f"({result.stopped}), {result.wall_time_s:.1f} s in {out}", file=sys.stderr)
     unit = config.objective.unit

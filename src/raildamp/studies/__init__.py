@@ -1,15 +1,18 @@
-"""Studies built on the engine: sweeps (with crossovers), the paper's reproduction, tuning,
-declared parameter grids, and ride comfort on track.
+"""Studies built on the engine: sweeps, the one selector-frequency policy (fc, fcn), the
+paper's reproduction, tuning, declared parameter grids, and ride comfort on track.
 
 The heavier studies are imported from their modules on demand (``raildamp.studies.tune``,
 ``raildamp.studies.grid_study``, ``raildamp.studies.ride``, ``raildamp.studies.reproduce``)
 so that ``import raildamp`` stays fast.
 """
 
-from .sweep import (
-    Crossover as Crossover,
-    SweepResult as SweepResult,
+from .selector import (
+    SelectorFrequency as SelectorFrequency,
     carbody_resonance_hz as carbody_resonance_hz,
+    resolve_selector_frequencies as resolve_selector_frequencies,
+)
+from .sweep import (
+    SweepResult as SweepResult,
     run_sweep as run_sweep,
 )
 

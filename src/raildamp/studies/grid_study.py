@@ -32,11 +32,12 @@ A variable is any field of the parameter set (vehicle, damper or control, e.g.
 ``carbody_mass``, ``cmax``, ``csky``, ``alpha`` as a list of lists), ``amplitude`` [m], or
 ``law``. Every combination of the non-law variables is one *scenario group*: one
 :func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
-selector frequencies computed from their crossover under that group's parameters unless
-set), run here or as one task on a Dask worker. The table has one row per group, law and
-frequency (``results.csv`` and ``results.parquet``); ``plots/<variable>.png`` shows the
-metric's band mean against each variable, the other variables held at their reference
-(base) value; ``plots/frequency.png`` the metric against frequency at the reference.
+selector frequencies, unless set, the crossover under that group's parameters by the one
+selector policy of :mod:`raildamp.studies.selector`), run here or as one task on a Dask
+worker. The table has one row per group, law and frequency (``results.csv`` and
+``results.parquet``); ``plots/<variable>.png`` shows the metric's band mean against each
+variable, the other variables held at their reference (base) value;
+``plots/frequency.png`` the metric against frequency at the reference.
 """
 
 from __future__ import annotations
@@ -162,7 +163,9 @@ class StudyResult:
     columns: tuple[str, ...]
     out_dir: Path | None
     wall_time_s: float
-    crossovers: list[dict] = field(repr=False, default_factory=list)
+    #: per group, how each selector frequency was fixed: the records of
+    #: :func:`~raildamp.studies.selector.resolve_selector_frequencies` with a ``group`` key
+    selector_frequencies: list[dict] = field(repr=False, default_factory=list)
 
     def column(self, name: str) -> list:
         return [r[name] for r in self.rows]
@@ -330,7 +333,7 @@ def _variable(name: str, spec, base: ParameterSet, fields: list[str], get_law) -
 def run_group(item: tuple) -> dict:
     """Worker task: one scenario group ``(index, laws, freqs, params, amplitude, sim)``.
 
-    Returns ``{"index", "rows", "crossovers"}``, rows in law-then-frequency order.
+    Returns ``{"index", "rows", "selector_frequencies"}``, rows in law-then-frequency order.
     """
     from ..control import get_law
     from .sweep import run_sweep
@@ -350,9 +353,8 @@ def run_group(item: tuple) -> dict:
             row.update({m: float(arrays[m][i, j]) for m in METRICS})
             row["status"] = int(status[i, j])
             rows.append(row)
-    crossovers = [{"group": index, "parameter": c.parameter, "frequency_hz": c.frequency_hz,
-                   "laws": list(c.laws), "grid": c.grid} for c in sweep.crossovers]
-    return {"index": index, "rows": rows, "crossovers": crossovers}
+    selectors = [{"group": index, **r.to_dict()} for r in sweep.selectors.values()]
+    return {"index": index, "rows": rows, "selector_frequencies": selectors}
 
 
 def run_study(config: StudyConfig, out_dir=None, *, executor=None,
@@ -406,7 +408,7 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
             var_columns.append(f"{v.name}_relative")
     columns = ("group", *var_columns, "law", "frequency_hz", "selector_hz", *METRICS,
                "status")
-    rows, crossovers = [], []
+    rows, selectors = [], []
     for g, part in zip(groups, parts):
         fixed: dict[str, Any] = {"group": g["index"]}
         for v, i in zip(gv, g["values"]):
@@ -415,10 +417,10 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
                 fixed[f"{v.name}_relative"] = v.relative[i]
         for r in part["rows"]:
             rows.append({**fixed, **r})
-        crossovers.extend(part["crossovers"])
+        selectors.extend(part["selector_frequencies"])
     result = StudyResult(config=config, rows=rows, columns=columns,
                          out_dir=None if out_dir is None else Path(out_dir),
-                         wall_time_s=time.perf_counter() - t0, crossovers=crossovers)
+                         wall_time_s=time.perf_counter() - t0, selector_frequencies=selectors)
     if out_dir is not None:
         _write(result, executor, plot=plot)
     return result
@@ -451,7 +453,8 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
     with atomic_path(out / "results.parquet") as tmp:
         pq.write_table(table, tmp)
-    doc = {"study": result.config.describe(), "crossovers": result.crossovers,
+    doc = {"study": result.config.describe(),
+           "selector_frequencies": result.selector_frequencies,
            "rows": len(result.rows), "columns": list(result.columns),
            "executor": executor.describe(),
            "provenance": provenance(wall_time_s=result.wall_time_s)}

@@ -410,9 +410,11 @@ def _readings() -> list[str]:
         "α = (1, 3, 6, 8) on T = (0.0075, 0.025, 0.1) m/s and β = (1, 1.25, 1.5, 1.75, 2) on "
         "L = (0.0075, 0.025, 0.05, 0.1) m/s, read off the paper's Figs. 2b and 5 (not in its "
         "text; α2 is not stated); regions chosen by the instantaneous |ẏ1|.",
-        "fc (SH vs DV) and fcn (new SH vs new DV): the first crossing of the two "
-        "transmissibility curves above the carbody resonance, on the sweep grid, recomputed "
-        "in every sensitivity run.",
+        "fc (SH vs DV) and fcn (new SH vs new DV), unless given: the first crossing of the "
+        "two transmissibility curves above the carbody resonance, linearly interpolated, on "
+        "the paper's protocol (0.1–20 Hz, 200 frequencies, 100 s, dt = 1 ms, stage "
+        "evaluation) whatever the run's grid or reading, as in every raildamp command "
+        "(docs/conventions.md); the same in every sensitivity run.",
     ]
 
 
@@ -428,19 +430,13 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
     if s.mode == "quick":
         doc.p(f"**Quick look, not the paper's protocol**: {len(s.frequency_hz)} frequencies and "
               f"{s.duration:g} s runs (the paper: 0.1–20 Hz, 100 s). The start-up transient "
-              "weighs more in short runs and the crossovers are found on a coarser grid, so the "
-              "numbers differ from the full run; run `raildamp reproduce` for the real "
-              "figures.", "banner")
+              "weighs more in short runs, so the numbers differ from the full run (fc and fcn "
+              "are the full run's); run `raildamp reproduce` for the real figures.", "banner")
     changed = _changed_parameters(repro.input_params)
     if changed:
         doc.p("**Parameters differ from the paper's reading** (--params or options): "
               + "; ".join(changed) + ". The paper's values in the claims table are still the "
               "paper's, for the paper's parameters.", "banner")
-    fallback = [c for c in repro.main.sweep.crossovers if c.grid != "sweep"]
-    if fallback:
-        doc.p("The sweep grid was too coarse or narrow to find the crossover(s) "
-              + ", ".join(c.parameter for c in fallback) + "; they were computed on "
-              "raildamp's fallback grid (1–4 Hz, 61 points) with the same settings.", "banner")
     doc.p(_summary(repro))
 
     doc.h(2, "Claims of the paper", "claims-section")
@@ -474,8 +470,10 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
                 doc.p(_damping_text(repro))
 
     doc.h(2, "Sensitivity: which conclusions are robust", "sensitivity-section")
-    doc.p("The whole study (all seven laws, the crossovers fc and fcn, every claim) under "
-          "other readings of the open points of spec §3, one change at a time:")
+    doc.p("The whole study (all seven laws, every claim) under other readings of the open "
+          "points of spec §3, one change at a time, with the same controllers: fc = "
+          f"{repro.params.control.fc_hz:.3f} Hz and fcn = {repro.params.control.fcn_hz:.3f} Hz "
+          "in every reading (the selector policy of docs/conventions.md):")
     doc.ul([f"**{r.label}** (`{r.name}`): {r.description}." for r in repro.variants])
     runs = (repro.main, *repro.variants)
     headers = ["claim", "paper"] + [r.label for r in runs]
@@ -483,8 +481,6 @@ def _build_document(repro: Reproduction, figures: dict[str, bytes], fig_paths: d
     for k, c in enumerate(claims):
         rows.append([f"{c.id} {c.statement}", paper_text(c)] +
                     [_short(r.claims[k]) for r in runs])
-    rows.append(["fc [Hz]", "–"] + [f"{r.params.control.fc_hz:.3f}" for r in runs])
-    rows.append(["fcn [Hz]", "–"] + [f"{r.params.control.fcn_hz:.3f}" for r in runs])
     for law in ("sh-dv", "new-sh-dv"):
         from ..plotting.paper_figures import law_label
 
@@ -603,8 +599,8 @@ def _robustness_text(repro: Reproduction) -> str:
         if same:
             text += (" The literal Eq. 2 reading leaves every ratio and percentage unchanged "
                      "(a ratio of two controllers' H at one frequency is a ratio of their RMS "
-                     "accelerations whichever denominator is used), and the crossovers fc, fcn "
-                     "with it; only the shape of the curves changes.")
+                     "accelerations whichever denominator is used); only the shape of the "
+                     "curves changes.")
     return text
 
 

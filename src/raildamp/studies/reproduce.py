@@ -1,7 +1,8 @@
 """The paper end to end: all seven laws on the paper's grid, crossovers, claims, sensitivity.
 
 :func:`run_reproduction` runs the paper's protocol (spec §3) for the seven laws, with the
-mixed laws' ``fc``/``fcn`` computed from the crossovers of their component laws, evaluates
+mixed laws' ``fc``/``fcn`` the crossovers of their component laws on the paper's grid (the
+one selector policy, :mod:`raildamp.studies.selector`; the same in every reading), evaluates
 every claim of spec §4 (:mod:`.claims`), repeats the study under each sensitivity
 :class:`Variant` (sampled evaluation, a settling time discarded, dt halved, the literal
 Eq. 2 reading), and records the damping coefficient of SH and new SH over the last periods
@@ -28,6 +29,7 @@ from ..excitation import SteppedSine
 from ..models import QuarterLateralModel
 from ..parameters import ParameterSet
 from .claims import ClaimResult, Curves, claim_frequencies_hz, evaluate_claims
+from .selector import selector_records_dict
 from .sweep import SweepResult, run_sweep
 
 __all__ = ["Variant", "StudySettings", "StudyRun", "Reproduction", "DEFAULT_VARIANTS",
@@ -177,10 +179,13 @@ class StudyRun:
         return {"fc_hz": self.params.control.fc_hz, "fcn_hz": self.params.control.fcn_hz}
 
     def crossover_source(self, selector: str) -> str:
-        for c in self.sweep.crossovers:
-            if c.parameter == selector:
-                return f"crossover of {c.laws[0]} and {c.laws[1]} ({c.grid} grid)"
-        return "given"
+        """Where the run's ``selector`` (``fc_hz``, ``fcn_hz``) came from, in words."""
+        rec = self.sweep.selectors.get(selector)
+        if rec is None or rec.source == "given":
+            return "given"
+        a, b = rec.components
+        return (f"{rec.source}: crossover of {a} and {b} on the paper's grid "
+                f"({rec.protocol['count']} frequencies, {rec.protocol['duration']:g} s)")
 
 
 @dataclass(frozen=True)
@@ -259,7 +264,9 @@ def run_reproduction(params: ParameterSet | None = None, settings: StudySettings
     ----------
     params : ParameterSet, optional
         Vehicle, damper and law parameters (default: the paper's). Mixed laws with
-        ``fc_hz``/``fcn_hz`` None get them from the crossovers, in every run.
+        ``fc_hz``/``fcn_hz`` None get them from the selector policy
+        (:func:`~raildamp.studies.selector.resolve_selector_frequencies`), the same in
+        every run.
     settings : StudySettings, optional
         Default :func:`paper_settings`.
     laws : tuple of str
@@ -353,7 +360,7 @@ def run_reproduction(params: ParameterSet | None = None, settings: StudySettings
         settings=settings.to_dict(),
         runs={r.name: {"label": r.label, "description": r.description, **r.settings,
                        "fc_hz": r.params.control.fc_hz, "fcn_hz": r.params.control.fcn_hz,
-                       "crossovers": [dataclasses.asdict(c) for c in r.sweep.crossovers],
+                       "selector_frequencies": selector_records_dict(r.sweep.selectors),
                        "wall_time_s": r.wall_time_s,
                        "kernel_time_s": r.sweep.result.provenance.get("kernel_time_s"),
                        "scenario_steps": (0 if r.settings["reuses_main_runs"] else

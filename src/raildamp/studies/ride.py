@@ -21,7 +21,6 @@ choices are in ``docs/ride-comfort.md`` and :mod:`raildamp.metrics.comfort`.
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
 import json
 import math
@@ -37,18 +36,17 @@ from ..errors import ParameterError
 from ..excitation import SampledInput
 from ..excitation.spectra import TrackSpectrum, get_spectrum
 from ..excitation.track import TrackIrregularity, _uniform_step, synthesize_irregularity
-from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParameters
+from ..parameters import ParameterSet
+from .selector import resolve_selector_frequencies, selector_records_dict
 
 __all__ = [
     "RIDE_COLUMNS",
     "RIDE_EXTRA_COLUMNS",
     "COLUMN_DESCRIPTIONS",
-    "PAPER_SELECTOR_FREQUENCIES_HZ",
     "RideResult",
     "RandomInputResult",
     "run_ride",
     "random_input_transmissibility",
-    "resolve_selector_frequencies",
     "prepare_track",
     "band_limit_profile",
 ]
@@ -81,17 +79,6 @@ COLUMN_DESCRIPTIONS = {
     "share_cmax": "share of samples with the damper at cmax [-]",
     "track_rms_m": "r.m.s. of the input yw over the evaluated window [m] (same for all laws)",
 }
-
-#: fc and fcn of the paper's parameter set (vehicle, damper and law defaults), cached: the
-#: crossovers found by ``run_sweep(["sh-dv", "new-sh-dv"], np.linspace(0.1, 20, 200),
-#: duration=100)`` (dt = 1 ms, stage evaluation, 5 mm stepped sine), i.e. 1.76594 Hz and
-#: 1.73393 Hz, stored exactly. ``tests/test_ride.py`` recomputes them. Other parameter sets
-#: get them computed by the same sweep at run time (about 4 s).
-PAPER_SELECTOR_FREQUENCIES_HZ = {
-    "fc_hz": float.fromhex("0x1.c414b289b6d84p+0"),
-    "fcn_hz": float.fromhex("0x1.bbe2caf922a80p+0"),
-}
-_SELECTOR_SWEEP = dict(frequency_hz=(0.1, 20.0, 200), duration=100.0)
 
 _MIN_FS_HZ = 200.0  # W_d band limit f2 = 100 Hz must lie below Nyquist
 _EN12299_WINDOW_S = 5.0
@@ -257,57 +244,6 @@ def _track_description(track: TrackIrregularity) -> dict:
     return d
 
 
-def _is_paper_set(params: ParameterSet) -> bool:
-    ctrl = dataclasses.replace(params.control, fc_hz=None, fcn_hz=None)
-    return (params.vehicle == VehicleParameters() and params.damper == DamperLimits()
-            and ctrl == LawParameters())
-
-
-def resolve_selector_frequencies(laws: Sequence[str | ControlLaw], params: ParameterSet
-                                 ) -> tuple[ParameterSet, dict]:
-    """Fill in the selector frequencies (fc, fcn) the mixed ``laws`` need.
-
-    Given values are kept. For the paper's parameter set the cached
-    :data:`PAPER_SELECTOR_FREQUENCIES_HZ` are used; otherwise the crossovers are computed
-    with :func:`~raildamp.studies.run_sweep` on the same grid and settings as the cache.
-
-    Returns
-    -------
-    params : ParameterSet
-        With the needed selector frequencies set.
-    info : dict
-        ``{field: {"value_hz": float, "source": "given" | "cached" | "crossover"}}``.
-    """
-    laws = [get_law(l) for l in laws]
-    info: dict = {}
-    missing = []
-    for law in laws:
-        if not law.selector or law.selector in info:
-            continue
-        value = getattr(params.control, law.selector)
-        if value is not None:
-            info[law.selector] = {"value_hz": float(value), "source": "given"}
-        else:
-            missing.append(law)
-            info[law.selector] = None
-    if not missing:
-        return params, info
-    if _is_paper_set(params):
-        changes = {l.selector: PAPER_SELECTOR_FREQUENCIES_HZ[l.selector] for l in missing}
-        source = "cached"
-    else:
-        from .sweep import run_sweep
-
-        lo, hi, n = _SELECTOR_SWEEP["frequency_hz"]
-        sweep = run_sweep([l.name for l in missing], np.linspace(lo, hi, n), params=params,
-                          duration=_SELECTOR_SWEEP["duration"])
-        changes = {l.selector: getattr(sweep.params.control, l.selector) for l in missing}
-        source = "crossover"
-    for key, value in changes.items():
-        info[key] = {"value_hz": float(value), "source": source}
-    return params.replace(**changes), info
-
-
 # ----------------------------------------------------------------------------- results
 
 
@@ -336,8 +272,9 @@ class RideResult:
         The profile driven (seed, spectrum, band, method inside).
     params : ParameterSet
         Parameters with the resolved selector frequencies.
-    selector_frequencies : dict
-        How fc/fcn were obtained (see :func:`resolve_selector_frequencies`).
+    selector_frequencies : dict of str to SelectorFrequency
+        The fc/fcn used and where they came from
+        (:func:`~raildamp.studies.selector.resolve_selector_frequencies`).
     settings : dict
         duration, dt, settle, evaluation, track and comfort settings.
     provenance : dict
@@ -400,7 +337,7 @@ class RideResult:
         parameters, rows and the Cc_y series."""
         doc = {
             "settings": self.settings,
-            "selector_frequencies": self.selector_frequencies,
+            "selector_frequencies": selector_records_dict(self.selector_frequencies),
             "columns": {c: COLUMN_DESCRIPTIONS.get(c, "") for c in
                         RIDE_COLUMNS + RIDE_EXTRA_COLUMNS if c != "law"},
             "provenance": self.provenance,
@@ -516,8 +453,8 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
         ``fra-1`` … ``fra-6``) or object, synthesized once over the longest V·duration;
         or a ready profile (see :func:`prepare_track`).
     params : ParameterSet, optional
-        Default: the paper's. Missing fc/fcn are resolved by
-        :func:`resolve_selector_frequencies`.
+        Default: the paper's. Missing fc/fcn are resolved by the selector policy
+        (:func:`~raildamp.studies.selector.resolve_selector_frequencies`).
     duration, dt : float
         Simulated time per scenario and RK4 step [s]; 1/dt must exceed 200 Hz (W_d).
         The input's top frequency V/λ_min needs at least 10 steps per period.
@@ -594,10 +531,11 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
         for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
                      "peak_stroke_m", "rms_force_n", "share_cmax"):
             metrics[name][i] = getattr(res, name)[0]
+        accel, track_input = res.history_signal("a1_m_s2"), res.history_signal("yw_m")
         cc_law = []
         for j in range(n_v):
-            a = res.history[0, j, :, 3]  # a1_m_s2 (HISTORY_SIGNALS)
-            yw = res.history[0, j, k0:, 6]
+            a = accel[0, j]
+            yw = track_input[0, j, k0:]
             comfort = _comfort_of(a, fs, k0, settle)
             for name, value in comfort.items():
                 if not name.startswith("_"):
@@ -704,17 +642,17 @@ def random_input_transmissibility(laws: Sequence[str | ControlLaw] = ("passive",
                         method=method, wavelength_min_m=wavelength_min_m,
                         wavelength_max_m=wavelength_max_m)
     exc = _sampled_input(trk, speeds, duration=duration, dt=dt)
-    resolved, _ = resolve_selector_frequencies(law_objs, params)
+    resolved, selectors = resolve_selector_frequencies(law_objs, params)
     res = simulate([Controller(l, resolved) for l in law_objs], exc, duration=duration, dt=dt,
                    settle=settle, history_every=1)
     k0 = int(round(settle / dt))
-    n = res.history.shape[2] - k0
-    seg = int(nperseg) if nperseg is not None else min(n, 1 << 14)
-    out = tuple(h1_transmissibility(res.history[i, 0, k0:, 6], res.history[i, 0, k0:, 1],
-                                    1.0 / dt, nperseg=seg, band_hz=band_hz)
+    y_in, y_out = res.history_signal("yw_m")[:, 0, k0:], res.history_signal("y1_m")[:, 0, k0:]
+    seg = int(nperseg) if nperseg is not None else min(y_in.shape[1], 1 << 14)
+    out = tuple(h1_transmissibility(y_in[i], y_out[i], 1.0 / dt, nperseg=seg, band_hz=band_hz)
                 for i in range(len(law_objs)))
     settings = {"duration_s": duration, "dt_s": dt, "settle_s": settle, "nperseg": seg,
                 "signals": "input yw_m, output y1_m", "track": _track_description(trk),
-                "parameters": resolved.to_dict()}
+                "parameters": resolved.to_dict(),
+                "selector_frequencies": selector_records_dict(selectors)}
     return RandomInputResult(laws=tuple(l.name for l in law_objs), speed_kmh=float(speeds[0]),
                              transmissibility=out, track=trk, settings=settings)

@@ -54,7 +54,7 @@ __all__ = ["Variable", "SearchSpace", "build_search_space", "TuneConfig", "TuneR
 
 OPTIMIZERS = ("cma", "de")
 CHECKPOINT_NAME = "checkpoint.pkl"
-_FORMAT = 1
+_FORMAT = 2  # 2: the default's fc/fcn by the one selector policy (was: the objective's grid)
 
 #: Tunable LawParameters fields: (kind, lower, upper) in SI units, in search-space order.
 DEFAULT_BOUNDS: dict[str, tuple[str, float, float]] = {
@@ -373,6 +373,8 @@ class TuneResult:
     out_dir: Path
     wall_time_s: float
     history: list[dict] = field(repr=False)
+    #: fc/fcn of the default and where they came from (plain dicts, as in summary.json)
+    selector_frequencies: dict = field(repr=False, default_factory=dict)
 
     @property
     def improvement_percent(self) -> float:
@@ -414,26 +416,24 @@ def check_resumable(config: TuneConfig, out_dir) -> bool:
 
 
 # -- the run ---------------------------------------------------------------------------------
-def resolve_default(config: TuneConfig) -> tuple[ParameterSet, dict | None]:
+def resolve_default(config: TuneConfig) -> tuple[ParameterSet, dict]:
     """The paper-default parameters of the law, with its selector frequency if unset.
 
-    A mixed law's unset ``fc_hz``/``fcn_hz`` is the crossover of its component laws, computed
-    as :func:`~raildamp.studies.run_sweep` does, on the objective's grid (or the sweep's
-    fallback grid for the comfort objective), with the same simulation settings.
-    """
-    from .sweep import CROSSOVER_FALLBACK_GRID_HZ, run_sweep
+    A mixed law's unset ``fc_hz``/``fcn_hz`` is fixed by the selector policy
+    (:func:`~raildamp.studies.selector.resolve_selector_frequencies`: the crossover of its
+    component laws on the paper's protocol, whatever the objective), so the tuning starts
+    from the fc/fcn every other command runs the law with.
 
-    law = get_law(config.law)
-    base = config.space.base
-    if not law.selector or getattr(base.control, law.selector) is not None:
-        return base, None
-    objective = config.objective
-    grid = getattr(objective, "frequency_hz", None) or CROSSOVER_FALLBACK_GRID_HZ
-    amplitude = getattr(objective, "amplitude", 0.005)
-    sweep = run_sweep([law.name], grid, params=base, amplitude=amplitude, **config.simulation)
-    c = sweep.crossovers[0]
-    return sweep.params, {"parameter": c.parameter, "frequency_hz": c.frequency_hz,
-                          "laws": list(c.laws), "above_hz": c.above_hz, "grid": c.grid}
+    Returns
+    -------
+    params : ParameterSet
+    selectors : dict
+        ``{parameter: record}`` as plain dicts (``value_hz``, ``source``, ...).
+    """
+    from .selector import resolve_selector_frequencies, selector_records_dict
+
+    params, records = resolve_selector_frequencies([config.law], config.space.base)
+    return params, selector_records_dict(records)
 
 
 def _record(evaluation, generation, x, params, value, diverged, space) -> dict:
@@ -492,11 +492,11 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
         return evaluate_generation(config.law, param_sets, objective, sim, executor)
 
     if state is None:
-        default, crossover = resolve_default(config)
+        default, selectors = resolve_default(config)
         (value,), (bad,) = evaluate([default])
         state = {"format": _FORMAT, "config_hash": config.config_hash(),
                  "config": config.identity(), "default_params": default.to_dict(),
-                 "crossover": crossover,
+                 "selector_frequencies": selectors,
                  "records": [_record(0, 0, space.encode(default), default, value, bad, space)],
                  "generations": 0, "optimizer_state": None,
                  "converged": None, "wall_time_s": 0.0, "sessions": 0}
@@ -514,6 +514,8 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
     from ..parameters import parameters_from_dict
 
     default = parameters_from_dict(state["default_params"])
+    # untuned fields, an unset selector frequency included, take the default's values
+    space = dataclasses.replace(space, base=default)
     planned = 1 + (config.budget // config.popsize) * config.popsize
 
     def best_value() -> float:
@@ -535,23 +537,23 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
     if progress:
         progress(len(state["records"]), planned, best_value())
     if config.optimizer == "cma":
-        _run_cma(config, state, default, evaluate, finish_generation, save,
+        _run_cma(config, space, state, default, evaluate, finish_generation, save,
                  lambda: progress and progress(len(state["records"]), planned, best_value()))
     else:
-        _run_de(config, state, default, evaluate, finish_generation, save,
+        _run_de(config, space, state, default, evaluate, finish_generation, save,
                 lambda: progress and progress(len(state["records"]), planned, best_value()))
     save()
-    result = _result(config, state, default, resumed, out_dir)
+    result = _result(config, space, state, default, resumed, out_dir)
     _write_outputs(result, state, plot=plot, executor=executor)
     return result
 
 
-def _run_cma(config, state, default, evaluate, finish_generation, save, report) -> None:
+def _run_cma(config, space, state, default, evaluate, finish_generation, save,
+             report) -> None:
     import warnings
 
     import cma
 
-    space = config.space
     if state["optimizer_state"] is None:
         # CMA-ES draws from its own seeded generator (pickled with it), not numpy's global one
         randn = np.random.RandomState(config.seed).randn
@@ -580,11 +582,11 @@ def _run_cma(config, state, default, evaluate, finish_generation, save, report) 
         report()
 
 
-def _run_de(config, state, default, evaluate, finish_generation, save, report) -> None:
+def _run_de(config, space, state, default, evaluate, finish_generation, save,
+            report) -> None:
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
 
-    space = config.space
     n, pop = space.dimension, config.popsize
     init = qmc.LatinHypercube(d=n, rng=np.random.default_rng(config.seed)).random(pop)
     init[0] = space.encode(default)
@@ -620,11 +622,11 @@ def _run_de(config, state, default, evaluate, finish_generation, save, report) -
         state["converged"] = f"de: {res.message}"
 
 
-def _result(config, state, default, resumed, out_dir) -> TuneResult:
+def _result(config, space, state, default, resumed, out_dir) -> TuneResult:
     records = state["records"]
     ok = [r for r in records if not r["diverged"]] or records
     best = min(ok, key=lambda r: (r["objective"], r["evaluation"]))
-    best_params = config.space.decode(best["x"]) if best["evaluation"] else default
+    best_params = space.decode(best["x"]) if best["evaluation"] else default
     done = len(records) - 1
     if state["converged"]:
         stopped = state["converged"]
@@ -637,7 +639,8 @@ def _result(config, state, default, resumed, out_dir) -> TuneResult:
                       objective_best=best["objective"], evaluations=len(records),
                       generations=state["generations"], stopped=stopped, resumed=resumed,
                       out_dir=out_dir, wall_time_s=state["wall_time_s"],
-                      history=[_history_row(r, config.space) for r in records])
+                      history=[_history_row(r, config.space) for r in records],
+                      selector_frequencies=state["selector_frequencies"])
 
 
 # -- outputs ---------------------------------------------------------------------------------
@@ -690,7 +693,7 @@ def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> 
         "stopped": result.stopped,
         "diverged_evaluations": sum(r["diverged"] for r in result.history),
         "diverged_penalty": DIVERGED_PENALTY,
-        "selector_crossover": state.get("crossover"),
+        "selector_frequencies": state["selector_frequencies"],
         "config_hash": config.config_hash(),
         "config": config.identity(),
         "executor": executor.describe(),

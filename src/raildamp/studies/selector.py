@@ -1,0 +1,303 @@
+"""The one policy for the mixed laws' selector frequencies (fc, fcn).
+
+A mixed law (``sh-dv``, ``new-sh-dv``) switches between its two component laws at a
+selector frequency, ``fc_hz`` or ``fcn_hz`` of :class:`~raildamp.parameters.LawParameters`.
+When the parameter set leaves it unset (``None``), every command (``sweep``, ``ride``,
+``tune``, ``study``, ``reproduce``) resolves it here, the same way:
+
+1. **given**: a value set in the parameter set (``--fc``/``--fcn``, ``--params``, a study
+   or tuning base) is used as it is;
+2. **crossover**: otherwise it is the first crossing, above the carbody resonance, of the
+   component laws' transmissibility curves ``H(f)``, linearly interpolated between grid
+   points (:func:`~raildamp.metrics.crossover_frequency`), computed under one fixed
+   protocol, :data:`SELECTOR_PROTOCOL`: the paper's stepped sine (``yw = 5 mm·sin(2πft)``
+   from rest), 200 frequencies 0.1–20 Hz, 100 s each, RK4 at dt = 1 ms, ``stage``
+   evaluation, metrics over the whole run. That is the paper's protocol, so the
+   reproduction's fc and fcn are those of its 200-frequency grid;
+3. **cached**: for the paper's parameter set (vehicle, damper and the law parameters the
+   component laws read, at their defaults) the crossovers are
+   :data:`PAPER_SELECTOR_FREQUENCIES_HZ`, which ``tests/test_selector.py`` recomputes.
+
+The protocol does not depend on the command's own grid, duration, step, evaluation mode or
+excitation: fc is a design constant of the controller, fixed from the vehicle and damper,
+not re-chosen for each simulation. So one law under one parameter set runs with the same fc
+and fcn whatever the command (a ``--dt`` halved or ``--evaluation sampled`` run tests the
+same controller). Computed values are kept for the process (one sweep per parameter set).
+See ``docs/conventions.md``, "Selector frequencies".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ..control import ControlLaw, get_law
+from ..errors import ParameterError, RaildampError
+from ..models import QuarterLateralModel
+from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParameters
+
+__all__ = ["SelectorProtocol", "SelectorFrequency", "SELECTOR_PROTOCOL",
+           "PAPER_SELECTOR_FREQUENCIES_HZ", "SELECTOR_SOURCES", "resolve_selector_frequencies",
+           "compute_selector_crossovers", "is_paper_parameter_set", "selector_records_dict",
+           "describe_selectors", "carbody_resonance_hz"]
+
+#: Where a selector frequency came from.
+SELECTOR_SOURCES = ("given", "crossover", "cached")
+
+
+@dataclass(frozen=True)
+class SelectorProtocol:
+    """The stepped-sine protocol the crossovers are computed under.
+
+    Attributes
+    ----------
+    fmin_hz, fmax_hz : float
+        Ends of the linear frequency grid [Hz].
+    count : int
+        Number of frequencies.
+    duration, dt : float
+        Simulated time per frequency and RK4 step [s].
+    amplitude : float
+        Input amplitude [m].
+    evaluation : str
+        Law evaluation mode.
+    """
+
+    fmin_hz: float = 0.1
+    fmax_hz: float = 20.0
+    count: int = 200
+    duration: float = 100.0
+    dt: float = 1e-3
+    amplitude: float = 0.005
+    evaluation: str = "stage"
+
+    def frequency_hz(self) -> np.ndarray:
+        """The grid [Hz]: ``np.linspace(fmin_hz, fmax_hz, count)``."""
+        return np.linspace(self.fmin_hz, self.fmax_hz, self.count)
+
+    def to_dict(self) -> dict:
+        return {"grid": "linear", **dataclasses.asdict(self), "settle": 0.0,
+                "excitation": "stepped sine from rest"}
+
+
+#: The canonical protocol: the paper's (0.1–20 Hz, 200 points, 100 s, 1 ms, 5 mm, stage).
+SELECTOR_PROTOCOL = SelectorProtocol()
+
+#: fc and fcn of the paper's parameter set under :data:`SELECTOR_PROTOCOL`, stored exactly
+#: (1.76594 Hz and 1.73393 Hz). ``tests/test_selector.py`` recomputes them (they agree to
+#: 1e-15 relative; the test allows 1e-9 for other platforms' last bits).
+PAPER_SELECTOR_FREQUENCIES_HZ = {
+    "fc_hz": float.fromhex("0x1.c414b289b6d84p+0"),
+    "fcn_hz": float.fromhex("0x1.bbe2caf922a80p+0"),
+}
+
+
+@dataclass(frozen=True)
+class SelectorFrequency:
+    """How one selector frequency of a run was fixed.
+
+    Attributes
+    ----------
+    parameter : str
+        :class:`~raildamp.parameters.LawParameters` field, e.g. ``"fc_hz"``.
+    value_hz : float
+        The value used [Hz].
+    source : {"given", "crossover", "cached"}
+    laws : tuple of str
+        The run's mixed laws that read it.
+    components : tuple of str
+        The component laws whose crossover defines it (law below, law above).
+    above_hz : float or None
+        Crossings at or below this frequency (the carbody resonance) are ignored [Hz];
+        ``None`` for a given value.
+    protocol : dict or None
+        :data:`SELECTOR_PROTOCOL` as a dict for a crossover or cached value, else ``None``.
+    """
+
+    parameter: str
+    value_hz: float
+    source: str
+    laws: tuple[str, ...]
+    components: tuple[str, ...]
+    above_hz: float | None = None
+    protocol: dict | None = None
+
+    @property
+    def name(self) -> str:
+        """Short name, ``fc`` or ``fcn``."""
+        return self.parameter.removesuffix("_hz")
+
+    def to_dict(self) -> dict:
+        d = dataclasses.asdict(self)
+        d["laws"], d["components"] = list(self.laws), list(self.components)
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SelectorFrequency":
+        """The record :meth:`to_dict` wrote (other keys, e.g. a study's ``group``, ignored)."""
+        kw = {f.name: d[f.name] for f in dataclasses.fields(cls)}
+        return cls(**{**kw, "laws": tuple(kw["laws"]), "components": tuple(kw["components"])})
+
+    def describe(self, *, detail: bool = True) -> str:
+        """One line, e.g. ``fc = 1.7659 Hz (cached: first crossing of sh and dv
+        transmissibility above 1.521 Hz; 200 frequencies 0.1-20 Hz, 100 s, dt 0.001 s,
+        stage)``; without ``detail`` only the value and the source."""
+        text = f"{self.name} = {self.value_hz:.4f} Hz"
+        if self.source == "given" or not detail:
+            return f"{text} ({self.source})"
+        a, b = self.components
+        p = self.protocol or {}
+        return (f"{text} ({self.source}: first crossing of {a} and {b} transmissibility above "
+                f"{self.above_hz:.3f} Hz; {p.get('count')} frequencies "
+                f"{p.get('fmin_hz'):g}-{p.get('fmax_hz'):g} Hz, {p.get('duration'):g} s, "
+                f"dt {p.get('dt'):g} s, {p.get('evaluation')})")
+
+
+def selector_records_dict(records: dict[str, SelectorFrequency]) -> dict[str, dict]:
+    """``{parameter: record as a dict}``, for JSON outputs."""
+    return {k: r.to_dict() for k, r in records.items()}
+
+
+def describe_selectors(records: dict[str, SelectorFrequency | dict]) -> list[str]:
+    """One line per record (records or their dicts), for stderr."""
+    return [(r if isinstance(r, SelectorFrequency) else SelectorFrequency.from_dict(r))
+            .describe() for r in records.values()]
+
+
+def carbody_resonance_hz(params: ParameterSet) -> float:
+    """First (carbody) mode of the coupled undamped model [Hz] (1.521 Hz for Table 1): the
+    crossings at or below it are not the selector frequency."""
+    return QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+
+
+def _crossover_key(params: ParameterSet) -> ParameterSet:
+    """What a crossover depends on: the parameters without the selectors and the source."""
+    return ParameterSet(vehicle=params.vehicle, damper=params.damper,
+                        control=dataclasses.replace(params.control, fc_hz=None, fcn_hz=None),
+                        source="")
+
+
+def is_paper_parameter_set(params: ParameterSet) -> bool:
+    """True if the crossovers of ``params`` are the cached paper ones (fc, fcn may be set)."""
+    key = _crossover_key(params)
+    return (key.vehicle == VehicleParameters() and key.damper == DamperLimits()
+            and key.control == LawParameters())
+
+
+_computed: dict[tuple[ParameterSet, str], float] = {}
+
+
+def compute_selector_crossovers(params: ParameterSet, laws: Sequence[str | ControlLaw], *,
+                                progress: Callable[[int, int], None] | None = None
+                                ) -> dict[str, float]:
+    """The crossover selector frequency [Hz] of each mixed law in ``laws`` under ``params``,
+    computed now under :data:`SELECTOR_PROTOCOL` (no cache; one batch of the component laws).
+
+    Raises
+    ------
+    ParameterError
+        If the curves do not cross above the carbody resonance on the protocol's grid, or
+        the protocol cannot run with these parameters (the message says to give the value).
+    """
+    from ..excitation import SteppedSine
+    from ..metrics import crossover_frequency
+    from ..simulate import simulate
+
+    mixed = []
+    for law in (get_law(l) for l in laws):
+        if law.selector and law.selector not in {m.selector for m in mixed}:
+            mixed.append(law)
+    if not mixed:
+        return {}
+    components: list[str] = []
+    for law in mixed:
+        components += [c for c in law.components if c not in components]
+    p = SELECTOR_PROTOCOL
+    grid = p.frequency_hz()
+    base = _crossover_key(params)
+    try:
+        res = simulate(components, SteppedSine(grid, amplitude=p.amplitude), params=base,
+                       duration=p.duration, dt=p.dt, evaluation=p.evaluation,
+                       progress=progress)
+    except RaildampError as exc:
+        names = ", ".join(l.selector for l in mixed)
+        raise ParameterError(f"cannot compute {names} under the selector protocol "
+                             f"({p.count} frequencies, dt {p.dt:g} s): {exc}; give it "
+                             f"explicitly (--fc/--fcn)") from None
+    curves = dict(zip(components, res.transmissibility))
+    resonance = carbody_resonance_hz(params)
+    out = {}
+    for law in mixed:
+        a, b = law.components
+        try:
+            out[law.selector] = crossover_frequency(grid, curves[a], curves[b],
+                                                    above_hz=resonance)
+        except ParameterError as exc:
+            raise ParameterError(f"cannot compute {law.selector} for {law.name!r} from {a!r} "
+                                 f"and {b!r}: {exc}; give it explicitly") from None
+    return out
+
+
+def resolve_selector_frequencies(laws: Sequence[str | ControlLaw], params: ParameterSet, *,
+                                 progress: Callable[[int, int], None] | None = None
+                                 ) -> tuple[ParameterSet, dict[str, SelectorFrequency]]:
+    """Fill in the selector frequencies the mixed ``laws`` need, by the one policy.
+
+    Given values are kept; unset ones are the crossovers of the component laws under
+    :data:`SELECTOR_PROTOCOL` (cached for the paper's parameter set, computed once per
+    parameter set and process otherwise). See the module docstring.
+
+    Parameters
+    ----------
+    laws : sequence of str or ControlLaw
+        The laws of the run; only those with a selector are looked at.
+    params : ParameterSet
+    progress : callable, optional
+        ``progress(done, total)`` of the crossover batch, if one runs.
+
+    Returns
+    -------
+    params : ParameterSet
+        ``params`` with every needed selector frequency set.
+    records : dict of str to SelectorFrequency
+        One per selector the laws read, in the order of ``laws``.
+
+    Raises
+    ------
+    ParameterError
+        If a crossover cannot be found (see :func:`compute_selector_crossovers`).
+    """
+    laws = [get_law(l) for l in laws]
+    users: dict[str, list[ControlLaw]] = {}
+    for law in laws:
+        if law.selector:
+            users.setdefault(law.selector, []).append(law)
+    key = _crossover_key(params)
+    missing = [ls[0] for sel, ls in users.items() if getattr(params.control, sel) is None]
+    values: dict[str, tuple[float, str]] = {}
+    if missing and is_paper_parameter_set(params):
+        values = {l.selector: (PAPER_SELECTOR_FREQUENCIES_HZ[l.selector], "cached")
+                  for l in missing}
+    elif missing:
+        todo = [l for l in missing if (key, l.selector) not in _computed]
+        if todo:
+            for sel, value in compute_selector_crossovers(params, todo,
+                                                          progress=progress).items():
+                _computed[(key, sel)] = value
+        values = {l.selector: (_computed[(key, l.selector)], "crossover") for l in missing}
+    resonance = None
+    records = {}
+    for sel, ls in users.items():
+        value, source = values.get(sel, (getattr(params.control, sel), "given"))
+        if source != "given" and resonance is None:
+            resonance = carbody_resonance_hz(params)
+        records[sel] = SelectorFrequency(
+            parameter=sel, value_hz=float(value), source=source,
+            laws=tuple(l.name for l in ls), components=tuple(ls[0].components or ()),
+            above_hz=None if source == "given" else resonance,
+            protocol=None if source == "given" else SELECTOR_PROTOCOL.to_dict())
+    changes = {sel: v for sel, (v, _) in values.items()}
+    return (params.replace(**changes) if changes else params), records
