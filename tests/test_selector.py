@@ -117,6 +117,8 @@ def test_same_law_gets_the_same_fc_from_every_command(tmp_path):
                       dt=5e-4, evaluation="sampled")
     got["sweep"] = sweep.params.control
     assert {r.source for r in sweep.selectors.values()} == {"crossover"}
+    assert sweep.selectors["fc_hz"].protocol == S.SELECTOR_PROTOCOL.to_dict()  # dt 1 ms
+    assert sweep.selectors["fc_hz"].model == "quarter-lateral"
 
     ride = run_ride(["sh-dv", "new-sh-dv"], [120.0], params=HEAVY, duration=8.0, settle=2.0,
                     seed=1)
@@ -178,8 +180,12 @@ def test_a_computed_crossover_is_kept_for_the_process():
     assert S.compute_selector_crossovers(light, ["sh-dv"])["fc_hz"] == first["fc_hz"].value_hz
 
 
-def test_a_protocol_that_cannot_run_asks_for_the_value():
-    stiff = ParameterSet().replace(primary_stiffness=2e10)  # bogie mode too fast for 1 ms
+def test_the_step_is_halved_for_a_stiff_model_and_a_hopeless_one_asks_for_the_value():
+    assert S.protocol_dt(ParameterSet()) == 1e-3 == S.protocol_dt(HEAVY)
+    # bogie mode sqrt(2e10/1981) = 3177 rad/s: RK4 needs dt <= 0.79 ms
+    assert S.protocol_dt(ParameterSet().replace(primary_stiffness=2e10)) == 5e-4
+    stiff = ParameterSet().replace(primary_stiffness=1e14)  # |λ|·dt > 2.5 even at 1 ms/64
+    assert S.protocol_dt(stiff) == pytest.approx(1e-3 / 64, rel=1e-15)
     with pytest.raises(ParameterError, match=r"cannot compute fc_hz .*give it explicitly"):
         S.resolve_selector_frequencies(["sh-dv"], stiff)
     # given, it is not needed

@@ -11,18 +11,20 @@ When the parameter set leaves it unset (``None``), every command (``sweep``, ``r
    component laws' transmissibility curves ``H(f)``, linearly interpolated between grid
    points (:func:`~raildamp.metrics.crossover_frequency`), computed under one fixed
    protocol, :data:`SELECTOR_PROTOCOL`: the paper's stepped sine (``yw = 5 mm·sin(2πft)``
-   from rest), 200 frequencies 0.1–20 Hz, 100 s each, RK4 at dt = 1 ms, ``stage``
+   from rest), 200 frequencies 0.1–20 Hz, 100 s each, RK4 at dt = 1 ms (halved until the
+   model's fastest mode allows it, for a stiffer model than the paper's), ``stage``
    evaluation, metrics over the whole run. That is the paper's protocol, so the
    reproduction's fc and fcn are those of its 200-frequency grid;
-3. **cached**: for the paper's parameter set (vehicle, damper and the law parameters the
-   component laws read, at their defaults) the crossovers are
+3. **cached**: for the paper's parameter set (vehicle, damper and law parameters at their
+   defaults) on the ``quarter-lateral`` model the crossovers are
    :data:`PAPER_SELECTOR_FREQUENCIES_HZ`, which ``tests/test_selector.py`` recomputes.
 
 The protocol does not depend on the command's own grid, duration, step, evaluation mode or
-excitation: fc is a design constant of the controller, fixed from the vehicle and damper,
-not re-chosen for each simulation. So one law under one parameter set runs with the same fc
-and fcn whatever the command (a ``--dt`` halved or ``--evaluation sampled`` run tests the
-same controller). Computed values are kept for the process (one sweep per parameter set).
+excitation: fc is a design constant of the controller, fixed from the vehicle model and its
+parameters, not re-chosen for each simulation. So one law under one model and parameter set
+runs with the same fc and fcn whatever the command (a ``--dt`` halved or ``--evaluation
+sampled`` run tests the same controller). Computed values are kept for the process (one
+sweep per model and parameter set; models are told apart by their registered name).
 See ``docs/conventions.md``, "Selector frequencies".
 """
 
@@ -42,7 +44,7 @@ from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParam
 __all__ = ["SelectorProtocol", "SelectorFrequency", "SELECTOR_PROTOCOL",
            "PAPER_SELECTOR_FREQUENCIES_HZ", "SELECTOR_SOURCES", "resolve_selector_frequencies",
            "compute_selector_crossovers", "is_paper_parameter_set", "selector_records_dict",
-           "describe_selectors", "carbody_resonance_hz"]
+           "describe_selectors", "carbody_resonance_hz", "protocol_dt"]
 
 #: Where a selector frequency came from.
 SELECTOR_SOURCES = ("given", "crossover", "cached")
@@ -59,7 +61,8 @@ class SelectorProtocol:
     count : int
         Number of frequencies.
     duration, dt : float
-        Simulated time per frequency and RK4 step [s].
+        Simulated time per frequency and RK4 step [s] (the step is halved for a model too
+        stiff for it, see :func:`protocol_dt`).
     amplitude : float
         Input amplitude [m].
     evaluation : str
@@ -110,8 +113,10 @@ class SelectorFrequency:
         The run's mixed laws that read it.
     components : tuple of str
         The component laws whose crossover defines it (law below, law above).
+    model : str
+        The vehicle model it was fixed for.
     above_hz : float or None
-        Crossings at or below this frequency (the carbody resonance) are ignored [Hz];
+        Crossings at or below this frequency (the model's lowest mode) are ignored [Hz];
         ``None`` for a given value.
     protocol : dict or None
         :data:`SELECTOR_PROTOCOL` as a dict for a crossover or cached value, else ``None``.
@@ -122,6 +127,7 @@ class SelectorFrequency:
     source: str
     laws: tuple[str, ...]
     components: tuple[str, ...]
+    model: str = "quarter-lateral"
     above_hz: float | None = None
     protocol: dict | None = None
 
@@ -150,8 +156,9 @@ class SelectorFrequency:
             return f"{text} ({self.source})"
         a, b = self.components
         p = self.protocol or {}
-        return (f"{text} ({self.source}: first crossing of {a} and {b} transmissibility above "
-                f"{self.above_hz:.3f} Hz; {p.get('count')} frequencies "
+        on = "" if self.model == "quarter-lateral" else f" on {self.model}"
+        return (f"{text} ({self.source}: first crossing of {a} and {b} transmissibility{on} "
+                f"above {self.above_hz:.3f} Hz; {p.get('count')} frequencies "
                 f"{p.get('fmin_hz'):g}-{p.get('fmax_hz'):g} Hz, {p.get('duration'):g} s, "
                 f"dt {p.get('dt'):g} s, {p.get('evaluation')})")
 
@@ -167,10 +174,42 @@ def describe_selectors(records: dict[str, SelectorFrequency | dict]) -> list[str
             .describe() for r in records.values()]
 
 
-def carbody_resonance_hz(params: ParameterSet) -> float:
-    """First (carbody) mode of the coupled undamped model [Hz] (1.521 Hz for Table 1): the
-    crossings at or below it are not the selector frequency."""
-    return QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+def carbody_resonance_hz(params: ParameterSet, *, model=None) -> float:
+    """The model's lowest undamped mode [Hz] (the quarter model's carbody mode: 1.521 Hz
+    for Table 1), from its linearisation with the dampers at 0: the crossings at or below it
+    are not the selector frequency."""
+    from ..models import get_model
+
+    m = get_model(model)
+    if m.name == "quarter-lateral":
+        return QuarterLateralModel(params.vehicle).undamped_modes()[0].frequency_hz
+    import scipy.linalg
+
+    lin = m.linearise(params, 0.0)
+    w2 = scipy.linalg.eigh(lin.stiffness, lin.mass, eigvals_only=True)
+    return float(np.sqrt(w2[w2 > 0].min()) / (2 * np.pi))
+
+
+#: Most halvings of the protocol's step for a stiff model (1 ms / 64 = 15.6 µs).
+_MAX_HALVINGS = 6
+
+
+def protocol_dt(params: ParameterSet, *, model=None) -> float:
+    """The protocol's RK4 step for ``params`` on ``model`` [s]: 1 ms, halved until the
+    fastest mode allows it (:func:`~raildamp.simulate.check_step_size`), at most
+    ``_MAX_HALVINGS`` times (then the simulation refuses the step and says why)."""
+    from ..errors import StepSizeError
+    from ..simulate import check_step_size
+
+    p = SELECTOR_PROTOCOL
+    dt = p.dt
+    for _ in range(_MAX_HALVINGS):
+        try:
+            check_step_size([params], dt, p.fmax_hz, model=model)
+            return dt
+        except StepSizeError:
+            dt /= 2.0
+    return dt
 
 
 def _crossover_key(params: ParameterSet) -> ParameterSet:
@@ -180,21 +219,26 @@ def _crossover_key(params: ParameterSet) -> ParameterSet:
                         source="")
 
 
-def is_paper_parameter_set(params: ParameterSet) -> bool:
-    """True if the crossovers of ``params`` are the cached paper ones (fc, fcn may be set)."""
+def is_paper_parameter_set(params: ParameterSet, *, model=None) -> bool:
+    """True if the crossovers of ``params`` on ``model`` (default ``quarter-lateral``) are
+    the cached paper ones (fc, fcn themselves may be set)."""
+    from ..models import get_model
+
     key = _crossover_key(params)
-    return (key.vehicle == VehicleParameters() and key.damper == DamperLimits()
-            and key.control == LawParameters())
+    return (get_model(model).name == "quarter-lateral" and key.vehicle == VehicleParameters()
+            and key.damper == DamperLimits() and key.control == LawParameters())
 
 
-_computed: dict[tuple[ParameterSet, str], float] = {}
+_computed: dict[tuple[str, ParameterSet, str], float] = {}
 
 
 def compute_selector_crossovers(params: ParameterSet, laws: Sequence[str | ControlLaw], *,
-                                progress: Callable[[int, int], None] | None = None
+                                model=None, progress: Callable[[int, int], None] | None = None
                                 ) -> dict[str, float]:
-    """The crossover selector frequency [Hz] of each mixed law in ``laws`` under ``params``,
-    computed now under :data:`SELECTOR_PROTOCOL` (no cache; one batch of the component laws).
+    """The crossover selector frequency [Hz] of each mixed law in ``laws`` under ``params``
+    and ``model`` (a name or :class:`~raildamp.models.VehicleModel`, default
+    ``quarter-lateral``), computed now under :data:`SELECTOR_PROTOCOL` (no cache; one batch
+    of the component laws).
 
     Raises
     ------
@@ -218,17 +262,18 @@ def compute_selector_crossovers(params: ParameterSet, laws: Sequence[str | Contr
     p = SELECTOR_PROTOCOL
     grid = p.frequency_hz()
     base = _crossover_key(params)
+    dt = protocol_dt(base, model=model)
     try:
         res = simulate(components, SteppedSine(grid, amplitude=p.amplitude), params=base,
-                       duration=p.duration, dt=p.dt, evaluation=p.evaluation,
+                       model=model, duration=p.duration, dt=dt, evaluation=p.evaluation,
                        progress=progress)
     except RaildampError as exc:
         names = ", ".join(l.selector for l in mixed)
         raise ParameterError(f"cannot compute {names} under the selector protocol "
-                             f"({p.count} frequencies, dt {p.dt:g} s): {exc}; give it "
+                             f"({p.count} frequencies, dt {dt:g} s): {exc}; give it "
                              f"explicitly (--fc/--fcn)") from None
     curves = dict(zip(components, res.transmissibility))
-    resonance = carbody_resonance_hz(params)
+    resonance = carbody_resonance_hz(params, model=model)
     out = {}
     for law in mixed:
         a, b = law.components
@@ -242,19 +287,22 @@ def compute_selector_crossovers(params: ParameterSet, laws: Sequence[str | Contr
 
 
 def resolve_selector_frequencies(laws: Sequence[str | ControlLaw], params: ParameterSet, *,
+                                 model=None,
                                  progress: Callable[[int, int], None] | None = None
                                  ) -> tuple[ParameterSet, dict[str, SelectorFrequency]]:
     """Fill in the selector frequencies the mixed ``laws`` need, by the one policy.
 
     Given values are kept; unset ones are the crossovers of the component laws under
-    :data:`SELECTOR_PROTOCOL` (cached for the paper's parameter set, computed once per
-    parameter set and process otherwise). See the module docstring.
+    :data:`SELECTOR_PROTOCOL` (cached for the paper's parameter set on the quarter model,
+    computed once per model, parameter set and process otherwise). See the module docstring.
 
     Parameters
     ----------
     laws : sequence of str or ControlLaw
         The laws of the run; only those with a selector are looked at.
     params : ParameterSet
+    model : str or VehicleModel, optional
+        The vehicle model the laws run on (default ``quarter-lateral``).
     progress : callable, optional
         ``progress(done, total)`` of the crossover batch, if one runs.
 
@@ -270,34 +318,41 @@ def resolve_selector_frequencies(laws: Sequence[str | ControlLaw], params: Param
     ParameterError
         If a crossover cannot be found (see :func:`compute_selector_crossovers`).
     """
+    from ..models import get_model
+
     laws = [get_law(l) for l in laws]
+    model_name = get_model(model).name
     users: dict[str, list[ControlLaw]] = {}
     for law in laws:
         if law.selector:
             users.setdefault(law.selector, []).append(law)
-    key = _crossover_key(params)
+    key = (model_name, _crossover_key(params))
     missing = [ls[0] for sel, ls in users.items() if getattr(params.control, sel) is None]
     values: dict[str, tuple[float, str]] = {}
-    if missing and is_paper_parameter_set(params):
+    if missing and is_paper_parameter_set(params, model=model):
         values = {l.selector: (PAPER_SELECTOR_FREQUENCIES_HZ[l.selector], "cached")
                   for l in missing}
     elif missing:
-        todo = [l for l in missing if (key, l.selector) not in _computed]
+        todo = [l for l in missing if (*key, l.selector) not in _computed]
         if todo:
-            for sel, value in compute_selector_crossovers(params, todo,
+            for sel, value in compute_selector_crossovers(params, todo, model=model,
                                                           progress=progress).items():
-                _computed[(key, sel)] = value
-        values = {l.selector: (_computed[(key, l.selector)], "crossover") for l in missing}
-    resonance = None
+                _computed[(*key, sel)] = value
+        values = {l.selector: (_computed[(*key, l.selector)], "crossover") for l in missing}
+    resonance = protocol = None
     records = {}
     for sel, ls in users.items():
         value, source = values.get(sel, (getattr(params.control, sel), "given"))
         if source != "given" and resonance is None:
-            resonance = carbody_resonance_hz(params)
+            resonance = carbody_resonance_hz(params, model=model)
+            protocol = SELECTOR_PROTOCOL.to_dict()
+            if source == "crossover":
+                protocol["dt"] = protocol_dt(key[1], model=model)
         records[sel] = SelectorFrequency(
             parameter=sel, value_hz=float(value), source=source,
             laws=tuple(l.name for l in ls), components=tuple(ls[0].components or ()),
+            model=model_name,
             above_hz=None if source == "given" else resonance,
-            protocol=None if source == "given" else SELECTOR_PROTOCOL.to_dict())
+            protocol=None if source == "given" else protocol)
     changes = {sel: v for sel, (v, _) in values.items()}
     return (params.replace(**changes) if changes else params), records

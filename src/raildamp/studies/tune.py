@@ -354,7 +354,7 @@ class TuneConfig:
         from ..simulate import check_step_size
 
         check_step_size([self.space.base], self.simulation["dt"],
-                        self.objective.max_frequency_hz())
+                        self.objective.max_frequency_hz(), model=self.simulation.get("model"))
 
 
 @dataclass(frozen=True)
@@ -432,7 +432,8 @@ def resolve_default(config: TuneConfig) -> tuple[ParameterSet, dict]:
     """
     from .selector import resolve_selector_frequencies, selector_records_dict
 
-    params, records = resolve_selector_frequencies([config.law], config.space.base)
+    params, records = resolve_selector_frequencies([config.law], config.space.base,
+                                                   model=config.simulation.get("model"))
     return params, selector_records_dict(records)
 
 
