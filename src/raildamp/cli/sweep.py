@@ -68,8 +68,10 @@ def run(args: argparse.Namespace) -> int:
                           progress=bar.callback, **sim)
     for line in describe_selectors(sweep.selectors):
         print(line, file=sys.stderr)
-    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
-          f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
+    kernel_s = sweep.result.provenance.get("kernel_time_s", 0.0)
+    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s on "
+          f"{sim.get('model', 'quarter-lateral')}: {time.perf_counter() - t0:.2f} s "
+          f"(engine {kernel_s:.2f} s)", file=sys.stderr)
     if args.out:
         sweep.save(args.out)
     else:
