@@ -18,8 +18,8 @@ run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
 (.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
 component laws' transmissibility on the paper's protocol (0.1-20 Hz, 200 frequencies,
-100 s, dt 1 ms, stage; cached for the paper's parameters), whatever this sweep's grid and
-settings, as in every command (docs/conventions.md). stderr and the .json say which fc
+100 s, dt 1 ms, stage) on the --model, whatever this sweep's grid and settings (cached for
+the paper's parameters on quarter-lateral), as in every command (docs/conventions.md). stderr and the .json say which fc
 and fcn were used and where they came from.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
