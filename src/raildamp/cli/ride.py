@@ -19,6 +19,9 @@ speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.
 rms_acceleration_m_s2, wd_rms_m_s2, sperling_wz, en12299_lateral, then extras) to stdout, or
 writes --out FILE (.csv or .json); on stderr the best law per index and speed. --track is a
 spectrum name or a CSV file `position_m,alignment_m` (band-limited to the wavelength window).
+Mixed laws without --fc/--fcn use the crossover of their component laws on the paper's
+stepped-sine protocol, as in every command (docs/conventions.md); stderr and the .json say
+which fc and fcn were used and where they came from.
 
 example: raildamp ride --law all --track german-low --speed-kmh 160,250,350 --duration 120 \\
              --seed 1 --out ride.csv --plot
@@ -88,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
+    from ..studies.selector import describe_selectors
     from .sweep import expand_laws
     from .track import (atomic_write_bytes, check_wavelength_window, figure_bytes, plot_path,
                         require_matplotlib)
@@ -132,9 +136,8 @@ def run(args: argparse.Namespace) -> int:
               f"{shortest_m:.4g} m, less than the longest wavelength {hi:g} m: the input "
               f"misses part of the spectrum (a longer --duration or a smaller "
               f"--wavelength-max)", file=sys.stderr)
-    for key, info in result.selector_frequencies.items():
-        print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
-              file=sys.stderr)
+    for line in describe_selectors(result.selector_frequencies):
+        print(line, file=sys.stderr)
     if t["track_method"] == "measured":
         origin = f"measured, band-limited to λ {lo:g}-{hi:g} m"
     else:

@@ -13,8 +13,11 @@ Run every combination of the variables in the study file's [vary] table (any veh
 damper or control parameter, the input amplitude, or the law), each as a stepped-sine
 sweep over its frequency grid; write one tidy table (results.csv, one row per scenario,
 law and frequency; also results.parquet when pyarrow is installed, or always with
---parquet), study.json (resolved study, crossovers, provenance) and
-plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
+--parquet), study.json (resolved study, selector frequencies, provenance) and
+plots/<variable>.png (the metric's band mean against each variable) to --out DIR. A mixed
+law's unset fc/fcn is, per scenario group, the crossover of its component laws on the
+paper's protocol, as in every command (docs/conventions.md); stderr, the selector_hz
+column and study.json say which was used and where it came from.
 See examples/study_load.toml and docs/tuning.md.
 
 example: raildamp study examples/study_load.toml --out study-load
@@ -40,6 +43,7 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.grid_study import _require_pyarrow, load_study, run_study
+    from ..studies.selector import SelectorFrequency
 
     from ..errors import ConfigError
 
@@ -67,6 +71,9 @@ def run(args: argparse.Namespace) -> int:
             progress_bar("study", unit="groups") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot, parquet=True if args.parquet else None)
+    for rec in result.selector_frequencies:
+        print(f"group {rec['group']}: {SelectorFrequency.from_dict(rec).describe(detail=False)}",
+              file=sys.stderr)
     files = f"{out}/results.csv" + (f", {out}/results.parquet" if result.parquet else "")
     print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}",
           file=sys.stderr)
