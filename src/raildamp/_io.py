@@ -10,7 +10,68 @@ from pathlib import Path
 from typing import Iterator
 
 __all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "json_default",
-           "write_table"]
+           "write_table", "check_output_path", "os_reason"]
+
+
+def os_reason(exc: OSError) -> str:
+    """The human part of an OS error (``No space left on device``), without errno noise."""
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+def _probe_writable(folder: Path, shown: str) -> None:
+    """Create and remove a temporary file in ``folder``: the only sure test of writing."""
+    from .errors import OutputError
+
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".raildamp-probe.", suffix=".tmp")
+    except OSError as exc:
+        raise OutputError(shown, os_reason(exc)) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+
+
+def check_output_path(path: str | os.PathLike, *, folder: bool = False) -> Path:
+    """Refuse, before any work, an output that cannot be written.
+
+    The rule (as ``cp`` has it): the folder that is to hold the output must exist; an
+    output *folder* (``folder=True``) is created if missing, but not its parents.
+
+    Raises
+    ------
+    OutputError
+        ``cannot write PATH: REASON`` for an empty path, a missing or non-folder parent,
+        a file where a folder is wanted (or the reverse), or a folder that refuses a file.
+    """
+    from .errors import OutputError
+
+    shown = os.fspath(path)
+    if shown == "":
+        raise OutputError("''", "empty path (give a file or folder name)")
+    target = Path(shown)
+    if folder and target.exists():
+        if not target.is_dir():
+            raise OutputError(shown, "exists and is not a folder")
+        _probe_writable(target, shown)
+        return target
+    if not folder and target.is_dir():
+        raise OutputError(shown, "is a folder")
+    parent = target.parent
+    if not parent.exists():
+        # a dangling parent may be a file further up: name the first missing or wrong part
+        raise OutputError(shown, f"folder {os.fspath(parent)!r} does not exist" + (
+            "" if not _file_on_the_way(parent) else " (a file is in the way)"))
+    if not parent.is_dir():
+        raise OutputError(shown, f"{os.fspath(parent)!r} is not a folder")
+    _probe_writable(parent, shown)
+    return target
+
+
+def _file_on_the_way(path: Path) -> bool:
+    for p in path.parents:
+        if p.exists():
+            return not p.is_dir()
+    return False
 
 
 def _umask_mode() -> int:
@@ -24,20 +85,31 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it onto ``path``.
 
     For writers that want a file name (``savefig``, Parquet). On an exception the temporary
-    file is removed and ``path`` is untouched. The file gets the usual permissions
+    file is removed and ``path`` is untouched; an ``OSError`` (disk full, read-only folder,
+    a folder in the way) becomes :class:`~raildamp.errors.OutputError` naming ``path``. The file gets the usual permissions
     (``0666 & ~umask``), not ``mkstemp``'s owner-only ones.
     """
+    from .errors import OutputError
+
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    except OutputError:
+        raise
+    except OSError as exc:
+        raise OutputError(path, os_reason(exc)) from None
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, _umask_mode())
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            # any OS failure while writing (disk full, a folder in the way): one line
+            raise OutputError(path, os_reason(exc)) from None
         raise
 
 

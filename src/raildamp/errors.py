@@ -17,6 +17,8 @@ __all__ = [
     "SimulationError",
     "StepSizeError",
     "DivergenceError",
+    "OutputError",
+    "SizeError",
     "did_you_mean",
 ]
 
@@ -50,6 +52,23 @@ class StepSizeError(SimulationError, ValueError):
 
 class DivergenceError(SimulationError):
     """A scenario produced NaN or Inf; the message names the scenario and the time."""
+
+
+class OutputError(RaildampError, OSError):
+    """An output path cannot be written: ``cannot write PATH: REASON``."""
+
+    def __init__(self, path, reason: str):
+        self.path = str(path)
+        self.reason = str(reason)
+        super().__init__(f"cannot write {self.path}: {self.reason}")
+
+    def __str__(self) -> str:  # OSError would otherwise format errno and filename
+        return f"cannot write {self.path}: {self.reason}"
+
+
+class SizeError(RaildampError, ValueError):
+    """A run would need more memory or steps than allowed; the message gives the estimate
+    and how to proceed (a smaller size, or ``--force``)."""
 
 
 def did_you_mean(name: str, choices, *, what: str = "name") -> UnknownNameError:

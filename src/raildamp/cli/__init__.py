@@ -1,8 +1,9 @@
 """The ``raildamp`` command line: ``main(argv=None) -> int``.
 
 Each subcommand lives in its own module with ``add_parser(subparsers)`` and ``run(args)``.
-Errors raised on purpose (``RaildampError``) and bad options print one line on stderr and
-exit with code 2, without a traceback.
+Errors raised on purpose (``RaildampError``), bad options and any ``OSError`` while writing
+print one line on stderr and exit with code 2, without a traceback; an interrupt (SIGINT)
+anywhere, start-up included, prints one line and exits with code 130.
 """
 
 from __future__ import annotations
@@ -41,6 +42,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # also while importing the subcommands or parsing
+        return _interrupted()
+
+
+def _interrupted() -> int:
+    print("raildamp: interrupted", file=sys.stderr)
+    return 130
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -49,16 +62,55 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "run", None):
         parser.print_help()
         return 2
+    command = args.command
     try:
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()  # a full disk or closed pipe shows here, not at exit
+        return code
     except RaildampError as exc:
-        print(f"raildamp {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(command, str(exc))
     except KeyboardInterrupt:
-        print("raildamp: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted()
     except BrokenPipeError:
+        _silence_stdout()
         return 0
+    except OSError as exc:
+        from .._io import os_reason
+
+        where = exc.filename if exc.filename is not None else _stdout_name(exc)
+        return _error(command, f"cannot write {where}: {os_reason(exc)}")
+    except MemoryError:
+        return _error(command, "out of memory; use a smaller size")
+
+
+def _error(command: str, message: str) -> int:
+    _silence_stdout()  # what is left in stdout's buffer must not fail again at exit
+    print(f"raildamp {command}: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _stdout_name(exc: OSError) -> str:
+    return "<stdout>" if exc.errno is not None else "output"
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail (Python's
+    advice for a closed pipe; the same holds for a full disk)."""
+    import os
+
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a captured or replaced stdout
+        return
+    try:
+        sys.stdout.flush()
+    except OSError:
+        pass
+    else:
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,7 +10,8 @@ from ..parameters import ParameterSet, load_parameters
 
 __all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
            "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
-           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs"]
+           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs",
+           "check_output", "add_force_option"]
 
 
 def number(text: str) -> float:
@@ -154,6 +155,29 @@ def simulation_kwargs(args: argparse.Namespace) -> dict:
         raise ConfigError("--controller-period needs --evaluation sampled")
     return dict(duration=args.duration, dt=args.dt, evaluation=args.evaluation,
                 controller_period=period, settle=args.settle)
+
+
+def check_output(path: str | None, *, suffixes: tuple[str, ...] = (), folder: bool = False,
+                 option: str = "--out") -> str | None:
+    """Refuse an output that cannot be written before any work starts (one rule for every
+    command: the folder holding it must exist, an output folder itself may be created).
+
+    ``None`` (option not given) passes; an empty string is refused (it has no one meaning).
+    """
+    from .._io import check_output_path
+
+    if path is None:
+        return None
+    if suffixes and not folder and not path.lower().endswith(suffixes):
+        raise ConfigError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
+    check_output_path(path, folder=folder)
+    return path
+
+
+def add_force_option(parser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="run even when the estimated memory or number of steps is above "
+                             "the limits (see 'Sizes' in docs/cli.md)")
 
 
 def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":

@@ -6,10 +6,9 @@ import argparse
 import sys
 import time
 
-from ..errors import ParameterError
-from ._common import (add_frequency_options, add_law_option, add_parameter_options, add_simulation_options,
-                      frequencies, positive_number, progress_bar, resolve_parameters,
-                      simulation_kwargs)
+from ._common import (add_force_option, add_frequency_options, add_law_option,
+                      add_parameter_options, add_simulation_options, check_output, frequencies,
+                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
 DESCRIPTION = """\
@@ -18,6 +17,10 @@ run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
 (.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
 component laws, reported on stderr.
+
+The RK4 step is checked for stability, not accuracy: --check-dt reruns a sample of the
+scenarios (up to 8 frequencies per law) at dt/2 and warns on stderr when a metric
+(transmissibility, RMS acceleration) differs by more than 1 %.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
 """
@@ -32,8 +35,16 @@ def add_parser(subparsers) -> None:
                    help="input amplitude [m] (default 0.005)")
     add_simulation_options(p)
     add_parameter_options(p)
-    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
+    p.add_argument("--check-dt", action="store_true",
+                   help="rerun a sample of scenarios at dt/2 and warn above a 1 %% difference")
+    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout (its "
+                   "folder must exist)")
+    add_force_option(p)
     p.set_defaults(run=run)
+
+#: --check-dt warns when a sampled metric moves by more than this share at dt/2.
+CHECK_DT_TOLERANCE = 0.01
+_CHECK_DT_SAMPLE = 8
 
 
 def expand_laws(names) -> list[str]:
@@ -51,10 +62,18 @@ def expand_laws(names) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     from ..studies import run_sweep
 
+    from ..simulate.limits import check_size, sweep_bytes
+
     laws = expand_laws(args.law)
+    check_output(args.out, suffixes=(".csv", ".json"))
+    n_freqs = len(args.freqs) if args.freqs is not None else args.count
+    n_scenarios = len(laws) * n_freqs
+    check_size(f"{len(laws)} laws × {n_freqs} frequencies × {args.duration:g} s at dt "
+               f"{args.dt:g} s", memory_bytes=sweep_bytes(n_scenarios),
+               scenario_steps=n_scenarios * round(args.duration / args.dt),
+               hint="use fewer frequencies, a shorter --duration or a larger --dt",
+               force=args.force)
     freqs = frequencies(args)
-    if args.out and not args.out.lower().endswith((".csv", ".json")):
-        raise ParameterError(f"--out must end in .csv or .json, got {args.out!r}")
     params = resolve_parameters(args)
     sim = simulation_kwargs(args)
     t0 = time.perf_counter()
@@ -67,8 +86,46 @@ def run(args: argparse.Namespace) -> int:
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
     print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
           f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
-    if args.out:
+    if args.check_dt:
+        print(check_dt_line(sweep, laws, freqs, args.amplitude, sim), file=sys.stderr)
+    if args.out is not None:
         sweep.save(args.out)
     else:
-        sys.stdout.write(sweep.result.to_csv_text())
+        sweep.result.write_csv(sys.stdout)
     return 0
+
+
+def check_dt_line(sweep, laws, freqs, amplitude: float, sim: dict) -> str:
+    """Rerun up to 8 frequencies per law at dt/2; one line: agreement or a warning."""
+    import numpy as np
+
+    from ..excitation import SteppedSine
+    from ..simulate import simulate
+
+    pick = np.unique(np.linspace(0, freqs.size - 1, min(_CHECK_DT_SAMPLE, freqs.size))
+                     .round().astype(int))
+    half = dict(sim, dt=sim["dt"] / 2)
+    if sim["evaluation"] == "sampled":  # the same digital controller, not a faster one
+        half["controller_period"] = sim["controller_period"] or sim["dt"]
+    fine = simulate(laws, SteppedSine(freqs[pick], amplitude=amplitude), params=sweep.params,
+                    on_divergence="keep", **half)
+    coarse = sweep.result
+    worst = (0.0, "", "", 0.0, 0.0, 0.0)
+    for metric in ("transmissibility", "rms_acceleration_m_s2"):
+        a = coarse.metric(metric)[[coarse.index(l) for l in laws]][:, pick]
+        b = fine.metric(metric)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rel = np.abs(a - b) / np.abs(b)
+        rel = np.where(np.isfinite(rel), rel, np.inf)
+        i, j = np.unravel_index(int(np.argmax(rel)), rel.shape)
+        if rel[i, j] > worst[0]:
+            worst = (float(rel[i, j]), metric, laws[i], float(freqs[pick][j]), float(a[i, j]),
+                     float(b[i, j]))
+    diff, metric, law, f, a, b = worst
+    sample = f"{len(laws)} laws × {pick.size} frequencies"
+    if diff > CHECK_DT_TOLERANCE:
+        return (f"warning: --check-dt: at dt/2 = {half['dt']:g} s the results move by up to "
+                f"{100 * diff:.3g} % (above {100 * CHECK_DT_TOLERANCE:g} %): {metric} of {law} "
+                f"at {f:g} Hz {a:.6g} vs {b:.6g} ({sample}); use a smaller --dt")
+    return (f"check-dt: at dt/2 = {half['dt']:g} s the results agree within {100 * diff:.3g} % "
+            f"(limit {100 * CHECK_DT_TOLERANCE:g} %, {sample})")

@@ -92,7 +92,8 @@ class SimulationResult:
 
     @property
     def frequency_hz(self) -> np.ndarray:
-        return self.case_labels.get("frequency_hz", np.full(self.raw.shape[1], np.nan))
+        freqs = self.case_labels.get("frequency_hz")  # no default array built on every call
+        return freqs if freqs is not None else np.full(self.raw.shape[1], np.nan)
 
     @property
     def rms_displacement_m(self) -> np.ndarray:
@@ -197,30 +198,37 @@ class SimulationResult:
         h = self.history[self.index(law), case]
         return {name: h[:, j].copy() for j, name in enumerate(K.HISTORY_SIGNALS)}
 
+    def columns(self, extras: bool = True) -> dict[str, np.ndarray]:
+        """The table as columns (one entry per scenario, controller-major): law, frequency,
+        metrics, then the other case labels."""
+        n_ctrl, n_case = self.raw.shape[:2]
+        cols: dict[str, np.ndarray] = {
+            "law": np.repeat(np.array(self.laws, dtype=str), n_case),
+            "frequency_hz": np.tile(np.asarray(self.frequency_hz, dtype=float), n_ctrl)}
+        for c in CSV_COLUMNS[2:] + (EXTRA_COLUMNS if extras else ()):
+            cols[c] = np.asarray(getattr(self, c), dtype=float).reshape(-1)
+        for k, v in self.case_labels.items():
+            if k != "frequency_hz":
+                cols[k] = np.tile(np.asarray(v), n_ctrl)
+        return cols
+
     def records(self, extras: bool = True) -> list[dict[str, Any]]:
-        """One dict per scenario: law, case labels, metrics."""
-        columns = CSV_COLUMNS[2:] + (EXTRA_COLUMNS if extras else ())
-        arrays = {c: getattr(self, c) for c in columns}
-        other = {k: v for k, v in self.case_labels.items() if k != "frequency_hz"}
-        rows = []
-        for i, law in enumerate(self.laws):
-            for j in range(self.raw.shape[1]):
-                row: dict[str, Any] = {"law": law, "frequency_hz": float(self.frequency_hz[j])}
-                row.update({c: float(arrays[c][i, j]) for c in columns})
-                row.update({k: v[j].item() if hasattr(v[j], "item") else v[j]
-                            for k, v in other.items()})
-                rows.append(row)
-        return rows
+        """One dict per scenario: law, case labels, metrics (linear in the row count)."""
+        cols = self.columns(extras)
+        names = list(cols)
+        values = [cols[k].tolist() for k in names]
+        return [dict(zip(names, row)) for row in zip(*values)]
 
     def to_csv_text(self, *, extras: bool = True) -> str:
-        rows = self.records(extras)
-        buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=list(rows[0].keys()), lineterminator="\n")
-        writer.writeheader()
-        for row in rows:
-            writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v)
-                             for k, v in row.items()})
-        return buf.getvalue()
+        """CSV text: numbers with 10 significant digits (``%.10g``)."""
+        from .._csv import csv_text
+
+        cols = self.columns(extras)
+        return csv_text(list(cols), list(cols.values()))
+
+    def write_csv(self, stream, *, extras: bool = True) -> None:
+        """Write the CSV text to an open text stream (e.g. ``sys.stdout``)."""
+        stream.write(self.to_csv_text(extras=extras))
 
     def to_json_text(self) -> str:
         doc = {"settings": self.settings, "provenance": self.provenance,
