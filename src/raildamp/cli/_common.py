@@ -168,6 +168,8 @@ def check_output(path: str | None, *, suffixes: tuple[str, ...] = (), folder: bo
 
     if path is None:
         return None
+    if path == "":
+        check_output_path(path)  # refused: an empty path, whatever the suffixes
     if suffixes and not folder and not path.lower().endswith(suffixes):
         raise ConfigError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
     check_output_path(path, folder=folder)

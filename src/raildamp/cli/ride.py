@@ -6,8 +6,9 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_law_option, add_parameter_options, number, number_list, positive_int,
-                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
+from ._common import (add_force_option, add_law_option, add_parameter_options, check_output,
+                      number, number_list, positive_int, positive_number, progress_bar,
+                      resolve_parameters, simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
@@ -58,11 +59,31 @@ def add_parser(subparsers) -> None:
     sim.add_argument("--settle", type=number, default=10.0,
                      help="initial time left out of every metric [s] (default 10)")
     add_parameter_options(p)
-    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
+    p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout (its "
+                   "folder must exist)")
     p.add_argument("--plot", nargs="?", const="", default=None, metavar="FILE",
                    help="figure of comfort against speed per law (.png, .pdf or .svg; "
                         "default: --out with .png)")
+    add_force_option(p)
     p.set_defaults(run=run)
+
+
+def check_ride_size(n_laws: int, speeds_kmh, args) -> None:
+    """Refuse a ride that cannot fit: the chunk histories, the track profile, the steps."""
+    from ..simulate.limits import check_size, history_bytes
+    from ..studies.ride import RIDE_CHUNK_STEPS
+
+    n_steps = round(args.duration / args.dt)
+    n_speeds = len(speeds_kmh)
+    chunk = min(n_steps, RIDE_CHUNK_STEPS)
+    dx = min(0.25, args.wavelength_min / 4.0)
+    track_points = max(speeds_kmh) / 3.6 * args.duration / dx
+    memory = (history_bytes(n_speeds, chunk, 8 + 2 + 2) + 8.0 * 5 * track_points
+              + 8.0 * args.components * 2 * 256)
+    check_size(f"{n_laws} laws × {n_speeds} speeds × {args.duration:g} s at dt {args.dt:g} s",
+               memory_bytes=memory, scenario_steps=n_laws * n_speeds * n_steps,
+               hint="use fewer laws or speeds, a shorter --duration or a larger --dt",
+               force=args.force)
 
 
 def _track_argument(text: str):
@@ -97,11 +118,11 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--speed-kmh must be > 0, got {','.join(f'{v:g}' for v in speeds)}")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
-    if args.out and not args.out.lower().endswith((".csv", ".json")):
-        raise ConfigError(f"--out must end in .csv or .json, got {args.out!r}")
+    check_output(args.out, suffixes=(".csv", ".json"))
     plot = plot_path(args.plot, args.out)
     if plot:
         require_matplotlib()
+    check_ride_size(len(laws), speeds.tolist(), args)
     track = _track_argument(args.track)
     if isinstance(track, TrackIrregularity) and args.seed is not None:
         raise ConfigError("--seed applies to a synthesized track, not to a CSV profile")
@@ -117,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
 
         fig, _ = plot_comfort_vs_speed(result)
         figure = figure_bytes(fig, plot)
-    if args.out:
+    if args.out is not None:
         result.save(args.out)
     else:
         sys.stdout.write(result.to_csv_text())

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._io import atomic_write_bytes
+from .._io import atomic_write_bytes, check_output_path
 from ..errors import ConfigError, ParameterError
-from ._common import number, positive_int, positive_number
+from ._common import add_force_option, check_output, number, positive_int, positive_number
 
 HELP = "synthesize a track irregularity profile (position_m, alignment_m) from a spectrum"
 DESCRIPTION = """\
@@ -52,10 +52,12 @@ def add_parser(subparsers) -> None:
                    help="number of cosines (default 4000; cosines only)")
     p.add_argument("--seed", type=int, default=None,
                    help="random seed >= 0 (default: fresh entropy, printed)")
-    p.add_argument("--out", metavar="FILE.csv", help="write CSV here instead of stdout")
+    p.add_argument("--out", metavar="FILE.csv", help="write CSV here instead of stdout (its "
+                   "folder must exist)")
     p.add_argument("--plot", nargs="?", const="", default=None, metavar="FILE",
                    help="draw the PSD over the target spectrum (.png, .pdf or .svg; "
                         "default: --out with .png)")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -71,6 +73,7 @@ def plot_path(plot: str | None, out: str | None) -> str | None:
         plot = os.path.splitext(out)[0] + ".png"
     if os.path.splitext(plot)[1].lower() not in PLOT_SUFFIXES:
         raise ConfigError(f"--plot file must end in {', '.join(PLOT_SUFFIXES)}, got {plot!r}")
+    check_output_path(plot)
     return plot
 
 
@@ -89,6 +92,18 @@ def check_wavelength_window(lo: float, hi: float) -> None:
     if hi <= lo:
         raise ParameterError(f"inverted wavelength window: --wavelength-min {lo:g} >= "
                              f"--wavelength-max {hi:g}")
+
+
+def check_track_size(length_m: float, dx_m: float, n_components: int, *,
+                     force: bool) -> None:
+    """Refuse a synthesis that cannot fit in memory (profile, cosine matrices, CSV text)."""
+    from ..simulate.limits import BYTES_PER_OUTPUT_ROW, check_size, track_bytes
+
+    n_points = length_m / dx_m + 1
+    check_size(f"a track of {length_m:g} m every {dx_m:g} m ({n_points:.3g} points"
+               + (f", {n_components} cosines)" if n_components else ")"),
+               memory_bytes=track_bytes(n_points, n_components) + n_points * BYTES_PER_OUTPUT_ROW,
+               hint="use a shorter --length, a larger --dx or fewer --components", force=force)
 
 
 def figure_bytes(fig, path: str) -> bytes:
@@ -133,11 +148,12 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--speed-kmh must be > 0, got {args.speed_kmh:g}")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
-    if args.out and not args.out.lower().endswith(".csv"):
-        raise ConfigError(f"--out must end in .csv, got {args.out!r}")
+    check_output(args.out, suffixes=(".csv",))
     plot = plot_path(args.plot, args.out)
     if plot:
         require_matplotlib()
+    check_track_size(args.length, args.dx, args.components if args.method == "cosines" else 0,
+                     force=args.force)
     track = synthesize_irregularity(spectrum, length_m=args.length, dx_m=args.dx,
                                     wavelength_min_m=lo, wavelength_max_m=hi,
                                     method=args.method, seed=args.seed,
@@ -164,10 +180,7 @@ def run(args: argparse.Namespace) -> int:
 
         fig, _ = plot_track_psd(track, spectrum, speed_kmh=args.speed_kmh)
         figure = figure_bytes(fig, plot)
-    if args.out:
-        from pathlib import Path
-
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    if args.out is not None:
         track.to_csv(args.out)  # temporary file, then rename
     else:
         sys.stdout.write(_csv_text(track))

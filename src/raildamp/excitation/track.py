@@ -80,14 +80,20 @@ _CSV_COLUMNS = {
 
 
 def _uniform_step(x: np.ndarray) -> float | None:
-    """Step of ``x`` if it is a uniform increasing grid (to 1e-9 of a step), else None."""
+    """Step of ``x`` if it is a uniform increasing grid, else None.
+
+    Uniform means within 1e-9 of a step of ``x[0] + i·step``, or within the rounding of the
+    positions themselves (a few ulp of the largest ``|x|``): a long grid computed as
+    ``V·t`` drifts by that much, and must not fall back to the N×K direct sum.
+    """
     if x.size < 2:
         return None
     step = (x[-1] - x[0]) / (x.size - 1)
     if not step > 0.0:
         return None
     dev = np.max(np.abs(x - (x[0] + step * np.arange(x.size))))
-    return float(step) if dev <= 1e-9 * step else None
+    rounding = 8.0 * np.finfo(float).eps * max(abs(float(x[0])), abs(float(x[-1])))
+    return float(step) if dev <= 1e-9 * step + rounding else None
 
 
 def _cosine_sum(x: np.ndarray, amp: np.ndarray, omega: np.ndarray, phase: np.ndarray):

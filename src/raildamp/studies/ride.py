@@ -37,6 +37,7 @@ from ..errors import ParameterError
 from ..excitation import SampledInput
 from ..excitation.spectra import TrackSpectrum, get_spectrum
 from ..excitation.track import TrackIrregularity, _uniform_step, synthesize_irregularity
+from ..metrics.comfort_stream import StreamingComfort
 from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParameters
 
 __all__ = [
@@ -216,6 +217,38 @@ def prepare_track(track, *, length_m: float, seed: int | None = None,
             f"track is {track.length_m:.6g} m long; the ride needs {length_m:.6g} m "
             "(fastest speed × duration): shorten the duration or lower the speed")
     return track
+
+
+#: Steps simulated at once by :func:`run_ride` (131 s at 1 ms): histories of one chunk only.
+RIDE_CHUNK_STEPS = 1 << 17
+
+
+def _merge_sums(parts: list[np.ndarray]) -> np.ndarray:
+    """The kernel's metric columns of consecutive chunks as those of one run: sums and
+    counts add, peaks (``OUT_MAX_*``) and the status take the largest, the failure step
+    the first."""
+    from ..simulate import _kernel as K
+
+    if len(parts) == 1:
+        return parts[0]
+    stack = np.stack(parts)
+    out = stack.sum(axis=0)
+    peaks = [getattr(K, n) for n in dir(K) if n.startswith("OUT_MAX_")] + [K.OUT_STATUS]
+    out[..., peaks] = stack[..., peaks].max(axis=0)
+    fail = stack[..., K.OUT_FAIL_STEP]
+    first = np.argmax(fail != 0, axis=0)
+    out[..., K.OUT_FAIL_STEP] = np.take_along_axis(fail, first[None], axis=0)[0]
+    return out
+
+
+def _streamed_input(track: TrackIrregularity, speeds_kmh: np.ndarray) -> SampledInput:
+    """yw(t) = η(V·t) for each speed, evaluated for whatever times a chunk asks."""
+    signals = [track.signal_at_speed(speed_m_s=v / 3.6) for v in speeds_kmh]
+    lam_min = track.band_wavelength_m[0] if track.band_wavelength_m else \
+        2.0 * float(np.min(np.diff(track.position_m)))
+    return SampledInput(signals, labels={"speed_kmh": speeds_kmh},
+                        max_frequency_hz=float(np.max(speeds_kmh)) / 3.6 / lam_min,
+                        description=_track_description(track))
 
 
 class _CachedSignal:
@@ -460,22 +493,6 @@ class RideResult:
 # ----------------------------------------------------------------------------- study
 
 
-def _comfort_of(a: np.ndarray, fs: float, k0: int, settle: float) -> dict:
-    from ..metrics.comfort import apply_weighting, en12299_lateral, sperling_wz
-
-    aw = apply_weighting(a, fs, weighting="wd")
-    en = en12299_lateral(a, fs, window_s=_EN12299_WINDOW_S, discard_s=settle)
-    return {
-        "wd_rms_m_s2": float(np.sqrt(np.mean(aw[k0:] ** 2))),
-        "sperling_wz": sperling_wz(a[k0:], fs, direction="lateral", band_hz=_SPERLING_BAND_HZ),
-        "en12299_lateral": en.n_mv_lateral,
-        "a_yp95_m_s2": en.a_yp95_m_s2,
-        "cc_y_max_m_s2": float(np.max(en.cc_y_m_s2)),
-        "_cc_y": en.cc_y_m_s2,
-        "_window_start_s": en.window_start_s,
-    }
-
-
 def _check_common(duration, dt, settle) -> tuple[float, float, float]:
     for name, val in (("duration", duration), ("dt", dt)):
         if not (isinstance(val, (int, float, np.integer, np.floating)) and math.isfinite(val)
@@ -569,7 +586,7 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     trk = prepare_track(track, length_m=length, seed=seed, rng=rng, method=method,
                         wavelength_min_m=wavelength_min_m, wavelength_max_m=wavelength_max_m,
                         n_components=n_components)
-    exc = _sampled_input(trk, speeds, duration=duration, dt=dt)
+    exc = _streamed_input(trk, speeds)
     from ..simulate import check_step_size
 
     check_step_size([params], dt, exc.max_frequency_hz())  # fail before resolving fc/fcn
@@ -577,6 +594,9 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
 
     fs = 1.0 / dt
     k0 = int(round(settle / dt))
+    n_steps = int(round(duration / dt))
+    ctrl_steps = 1 if controller_period is None else max(1, int(round(controller_period / dt)))
+    chunk = max(ctrl_steps, (RIDE_CHUNK_STEPS // ctrl_steps) * ctrl_steps)
     n_l, n_v = len(law_objs), speeds.size
     names = RIDE_COLUMNS[2:] + RIDE_EXTRA_COLUMNS
     metrics = {c: np.full((n_l, n_v), np.nan) for c in names}
@@ -585,28 +605,46 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     sim_wall = kernel = 0.0
     sim_settings = {}
     for i, law in enumerate(law_objs):
-        res = simulate([Controller(law, resolved)], exc, duration=duration, dt=dt,
-                       evaluation=evaluation, controller_period=controller_period,
-                       settle=settle, history_every=1)
-        sim_wall += res.provenance["wall_time_s"]
-        kernel += res.provenance["kernel_time_s"]
+        # time chunks of at most RIDE_CHUNK_STEPS steps, each continuing the last: the
+        # histories and inputs held at once do not grow with the duration
+        streams = [StreamingComfort(fs, n_steps, discard=k0, window_s=_EN12299_WINDOW_S,
+                                    band_hz=_SPERLING_BAND_HZ) for _ in range(n_v)]
+        yw_sq = np.zeros(n_v)
+        res, raw_parts = None, []
+        for start in range(0, n_steps, chunk):
+            stop = min(n_steps, start + chunk)
+            local_k0 = min(max(k0 - start, 0), stop - start)
+            res = simulate([Controller(law, resolved)], exc, duration=(stop - start) * dt,
+                           dt=dt, evaluation=evaluation, controller_period=controller_period,
+                           settle=local_k0 * dt if local_k0 < stop - start else 0.0,
+                           history_every=1, continue_from=res)
+            sim_wall += res.provenance["wall_time_s"]
+            kernel += res.provenance["kernel_time_s"]
+            if local_k0 < stop - start:  # the chunk reaches into the metric window
+                raw_parts.append(res.raw)
+            for j in range(n_v):
+                streams[j].feed(res.history[0, j, :, 3])  # a1_m_s2 (HISTORY_SIGNALS)
+                yw = res.history[0, j, local_k0:, 6]
+                yw_sq[j] += float(np.sum(yw * yw))
+            res = dataclasses.replace(res, history=None)
         sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
+        sim_settings.update(duration_s=duration, settle_s=settle, start_time_s=0.0)
+        whole = dataclasses.replace(res, raw=_merge_sums(raw_parts))
         for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
                      "peak_stroke_m", "rms_force_n", "share_cmax"):
-            metrics[name][i] = getattr(res, name)[0]
+            metrics[name][i] = getattr(whole, name)[0]
         cc_law = []
-        for j in range(n_v):
-            a = res.history[0, j, :, 3]  # a1_m_s2 (HISTORY_SIGNALS)
-            yw = res.history[0, j, k0:, 6]
-            comfort = _comfort_of(a, fs, k0, settle)
-            for name, value in comfort.items():
-                if not name.startswith("_"):
-                    metrics[name][i, j] = value
-            metrics["track_rms_m"][i, j] = float(np.sqrt(np.mean(yw**2)))
-            cc_law.append(comfort["_cc_y"])
-            window_start = comfort["_window_start_s"]
+        for j, st in enumerate(streams):
+            metrics["wd_rms_m_s2"][i, j] = st.wd_rms_m_s2
+            metrics["sperling_wz"][i, j] = st.sperling_wz
+            metrics["en12299_lateral"][i, j] = st.en12299_lateral
+            metrics["a_yp95_m_s2"][i, j] = st.a_yp95_m_s2
+            metrics["cc_y_max_m_s2"][i, j] = float(np.max(st.cc_y_m_s2))
+            metrics["track_rms_m"][i, j] = float(np.sqrt(yw_sq[j] / (n_steps - k0)))
+            cc_law.append(st.cc_y_m_s2)
+            window_start = st.window_start_s
         cc_rows.append(cc_law)
-        del res
+        del res, whole
         if progress is not None:
             progress(i + 1, n_l)
     t_end = time.perf_counter()
