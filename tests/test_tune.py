@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -24,7 +23,7 @@ from raildamp.simulate import Controller, simulate
 from raildamp.excitation import SteppedSine
 from raildamp.studies import objectives as O
 from raildamp.studies.tune import (CHECKPOINT_NAME, TuneConfig, build_search_space,
-                                   run_tune)
+                                   read_checkpoint, run_tune)
 
 FREQS = (0.8, 1.6, 3.0, 6.6, 14.6)
 SIM = O.simulation_settings(duration=2.0)
@@ -214,10 +213,9 @@ KILL_ARGS = ["tune", "--law", "new-sh", "--count", "40", "--duration", "10", "--
 
 
 def _checkpoint_generations(out: Path) -> int:
-    try:
-        return pickle.loads((out / CHECKPOINT_NAME).read_bytes())["generations"]
-    except (FileNotFoundError, EOFError, pickle.UnpicklingError):
+    if not (out / CHECKPOINT_NAME).exists():
         return -1
+    return read_checkpoint(out / CHECKPOINT_NAME)["generations"]
 
 
 def test_kill_9_then_resume_loses_nothing_and_equals_an_uninterrupted_run(tmp_path, capsys):

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Iterator
 
 __all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "json_default",
-           "write_table", "check_output_path", "os_reason"]
+           "write_table", "check_output_path", "os_reason", "OutputFolder", "MANIFEST_NAME"]
 
 
 def os_reason(exc: OSError) -> str:
@@ -155,3 +155,76 @@ def json_default(obj):
     if isinstance(obj, np.generic):
         return obj.item()
     return str(obj)
+
+
+MANIFEST_NAME = "manifest.json"
+
+
+class OutputFolder:
+    """A folder of outputs that is either one complete run or clearly marked incomplete.
+
+    On entry ``manifest.json`` is rewritten as ``"status": "incomplete"`` (invalidated
+    first) and the files the previous run's manifest lists are removed, so no stale output
+    of an earlier run stays beside the new ones. Files are written atomically through
+    :meth:`write`; on a clean exit the manifest is written last, ``"status": "complete"``,
+    with every file and its SHA-256. A run killed half-way leaves ``"incomplete"``. Files
+    the manifest does not list (the user's own) are never touched.
+    """
+
+    def __init__(self, path: str | os.PathLike, *, command: str):
+        self.root = Path(path)
+        self.command = command
+        self.files: dict[str, str] = {}
+
+    def _manifest(self, status: str) -> None:
+        import json
+
+        doc = {"tool": "raildamp", "command": self.command, "status": status,
+               "files": dict(sorted(self.files.items()))}
+        atomic_write_text(self.root / MANIFEST_NAME, json.dumps(doc, indent=1) + "\n")
+
+    def __enter__(self) -> "OutputFolder":
+        import json
+
+        from .errors import OutputError
+
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(self.root, os_reason(exc)) from None
+        stale: list[str] = []
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            old = json.loads((self.root / MANIFEST_NAME).read_text(encoding="utf-8"))
+            stale = [str(f) for f in old.get("files", {})]
+        self._manifest("incomplete")
+        for rel in stale:
+            target = (self.root / rel).resolve()
+            if self.root.resolve() in target.parents:  # never outside the folder
+                with contextlib.suppress(OSError):
+                    target.unlink()
+        return self
+
+    def write(self, rel: str, data: bytes | str) -> Path:
+        """Write ``data`` to ``rel`` (inside the folder) atomically and record it."""
+        import hashlib
+
+        path = self.root / rel
+        raw = data.encode("utf-8") if isinstance(data, str) else data
+        atomic_write_bytes(path, raw)
+        self.files[rel] = hashlib.sha256(raw).hexdigest()
+        return path
+
+    @contextlib.contextmanager
+    def writer(self, rel: str) -> Iterator[Path]:
+        """A temporary path for a writer that wants a file name (Parquet, ``savefig``);
+        renamed onto ``rel`` and recorded when the block ends without an error."""
+        import hashlib
+
+        path = self.root / rel
+        with atomic_path(path) as tmp:
+            yield tmp
+            self.files[rel] = hashlib.sha256(Path(tmp).read_bytes()).hexdigest()
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self._manifest("complete")

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from ._common import add_parameter_options, progress_bar, resolve_parameters
+from ._common import add_parameter_options, check_output, progress_bar, resolve_parameters
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -21,6 +21,10 @@ discarded, dt halved, the literal Eq. 2), and writes into DIR:
   claims.json   the claims: id, statement, paper, ours, unit, holds (+ difference, rule, ...)
   sensitivity.json, results.csv (every figure's data), sweeps/*.csv, provenance.json
   figures/      the paper's Figs. 2–9, the damping coefficient at 14.6 Hz, sensitivity (PNG, SVG)
+  manifest.json written first as "status": "incomplete" (the previous run's files are
+                removed then), last as "complete" with every file and its SHA-256
+
+DIR is created if missing (its parent folder must exist).
 
 --quick runs a coarse grid (58 frequencies) and 20 s runs for a look in seconds.
 
@@ -69,13 +73,10 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     from pathlib import Path
 
-    from ..errors import ConfigError
     from ..studies.report import ours_text, paper_text, write_report
     from ..studies.reproduce import paper_settings, quick_settings, run_reproduction
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {args.out!r} exists and is not a folder")
+    out = Path(check_output(args.out, folder=True))
     params = resolve_parameters(args)
     settings = quick_settings() if args.quick else paper_settings()
     n_runs = 1 + sum(v.needs_run for v in settings.variants)

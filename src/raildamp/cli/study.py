@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, progress_bar
+from ._common import add_dask_options, add_force_option, check_output, progress_bar
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -13,8 +13,10 @@ Run every combination of the variables in the study file's [vary] table (any veh
 damper or control parameter, the input amplitude, or the law), each as a stepped-sine
 sweep over its frequency grid; write one tidy table (results.csv, results.parquet: one row
 per scenario, law and frequency), study.json (resolved study, crossovers, provenance) and
-plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
-See examples/study_load.toml and docs/tuning.md.
+plots/<variable>.png (the metric's band mean against each variable) to --out DIR (created
+if missing; its parent folder must exist), and last manifest.json: "status": "complete"
+with every file, or "incomplete" if the run did not finish. A rerun removes the files of
+the previous run first. See examples/study_load.toml and docs/tuning.md.
 
 example: raildamp study examples/study_load.toml --out study-load
          raildamp study examples/study_load.toml --dask local
@@ -29,6 +31,7 @@ def add_parser(subparsers) -> None:
                    help="output folder (default study-NAME)")
     add_dask_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -39,8 +42,10 @@ def run(args: argparse.Namespace) -> int:
     config = load_study(args.config)
     groups = config.groups()  # validates every combination before anything runs
     _require_pyarrow()
-    out = args.out or f"study-{config.name}"
+    out = args.out if args.out is not None else f"study-{config.name}"
+    check_output(out, folder=True)
     n_laws = len(config.law_values)
+    _check_size(config, len(groups), n_laws, force=args.force)
     print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
           f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
           f"-> {out}", file=sys.stderr)
@@ -51,3 +56,15 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "
           f"{out}/results.parquet", file=sys.stderr)
     return 0
+
+
+def _check_size(config, n_groups: int, n_laws: int, *, force: bool) -> None:
+    from ..simulate.limits import check_size, sweep_bytes
+
+    n = n_groups * n_laws * len(config.frequency_hz)
+    sim = config.simulation
+    check_size(f"{n_groups} scenario groups × {n_laws} laws × {len(config.frequency_hz)} "
+               f"frequencies × {sim['duration']:g} s", memory_bytes=2 * sweep_bytes(n),
+               scenario_steps=n * round(sim["duration"] / sim["dt"]),
+               hint="vary fewer values or use fewer frequencies, a shorter duration or a "
+                    "larger dt", force=force)

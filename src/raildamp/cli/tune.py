@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_dask_options, add_frequency_options, add_parameter_options, add_simulation_options,
-                      frequencies, number, number_list, positive_int, positive_number,
-                      resolve_parameters, simulation_kwargs)
+from ._common import (add_dask_options, add_force_option, add_frequency_options,
+                      add_parameter_options, add_simulation_options, check_output, frequencies,
+                      number, number_list, positive_int, positive_number, resolve_parameters,
+                      simulation_kwargs)
 
 HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
 DESCRIPTION = """\
@@ -18,10 +19,13 @@ thresholds (--tune-thresholds), the selector frequency fc/fcn of a mixed law, an
 others a law reads (cgnd, hybrid_weight, fsa). Each generation is one compiled batch
 (or one chunk per worker with --dask). The paper default is evaluated first.
 
-Writes to --out DIR: history.csv (every evaluation), summary.json (objective_default,
-objective_best, best parameters), best.toml (for sweep --params), convergence.png, and
-checkpoint.pkl after every generation: running the same command again continues from it,
-even after kill -9; a larger --budget extends a finished run.
+Writes to --out DIR (created if missing; its parent folder must exist): history.csv (every
+evaluation), summary.json (objective_default, objective_best, best parameters), best.toml
+(for sweep --params), convergence.png, and checkpoint.npz (data only) after every
+generation: running the same command again continues from it, even after kill -9; a
+larger --budget extends a finished run. A run locks DIR (tune.lock): a second run on it
+stops with the first one's PID. On Dask, a generation that returns nothing within
+--dask-timeout is submitted once more, then the run stops (finished generations are kept).
 
 objectives: mean-transmissibility, max-transmissibility (over the frequency grid),
 rms-acceleration (carbody, over the grid; --weights per frequency), comfort (W_d-weighted
@@ -99,7 +103,10 @@ def add_parser(subparsers) -> None:
     opts.add_argument("--restart", action="store_true",
                      help="discard a checkpoint in --out instead of resuming it")
     add_dask_options(opts)
+    opts.add_argument("--dask-timeout", type=positive_number, default=None, metavar="S",
+                      help="longest wait for one generation on Dask [s] (default 600)")
     opts.add_argument("--no-plot", action="store_true", help="skip convergence.png")
+    add_force_option(opts)
     p.set_defaults(run=run)
 
 
@@ -111,8 +118,10 @@ def build_config(args: argparse.Namespace):
 
     law = get_law(args.law).name
     freqs = frequencies(args)
-    if args.seed < 0 or args.track_seed < 0:
-        raise ParameterError("seeds must be non-negative integers")
+    for flag, seed in (("--seed", args.seed), ("--track-seed", args.track_seed)):
+        if not 0 <= seed < 2 ** 32:
+            raise ParameterError(f"{flag} must be a whole number from 0 to 2**32 - 1, "
+                                 f"got {seed}")
     objective = make_objective(args.objective, frequency_hz=freqs, amplitude=args.amplitude,
                                weights=args.weights, speed_kmh=args.speed_kmh,
                                spectrum=args.spectrum, track_seed=args.track_seed,
@@ -133,9 +142,15 @@ def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.tune import check_resumable, run_tune
 
+    from ..studies.distributed import DEFAULT_TIMEOUT_S
+
+    _check_size(args)
     config = build_config(args)
     config.check_step_size()
-    out = args.out or f"tune-{config.law}-{config.objective.name}"
+    out = args.out if args.out is not None else f"tune-{config.law}-{config.objective.name}"
+    check_output(out, folder=True)
+    if args.dask_timeout is not None and args.dask is None:
+        raise ConfigError("--dask-timeout applies with --dask only")
     if not args.restart:
         check_resumable(config, out)  # a different configuration: one-line error, now
     bar = _BestBar(enabled=sys.stderr.isatty())
@@ -143,14 +158,15 @@ def run(args: argparse.Namespace) -> int:
           f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
           f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
           file=sys.stderr)
-    with open_executor(args.dask, workers=args.workers) as executor:
+    with open_executor(args.dask, workers=args.workers,
+                       timeout_s=args.dask_timeout or DEFAULT_TIMEOUT_S) as executor:
         try:
             result = run_tune(config, out, executor=executor, restart=args.restart,
                               progress=bar, plot=not args.no_plot)
         finally:
             bar.close()
     if result.resumed:
-        print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
+        print(f"resumed from {out}/checkpoint.npz", file=sys.stderr)
     print(f"{result.evaluations} evaluations in {result.generations} generations "
           f"({result.stopped}), {result.wall_time_s:.1f} s in {out}", file=sys.stderr)
     unit = config.objective.unit
@@ -162,6 +178,21 @@ def run(args: argparse.Namespace) -> int:
                 else f"{value:.6g}")
         print(f"  {name} = {text}")
     return 0
+
+
+def _check_size(args) -> None:
+    """Refuse a budget or population that cannot fit (history in memory, steps to run)."""
+    from ..simulate.limits import check_size, sweep_bytes
+
+    n_freqs = len(args.freqs) if args.freqs is not None else args.count
+    per_eval = args.tracks if args.objective == "comfort" else n_freqs
+    pop = args.popsize or 1
+    steps = round(args.duration / args.dt)
+    check_size(f"--budget {args.budget} evaluations ({pop if args.popsize else 'default'} per "
+               f"generation) × {per_eval} scenarios × {args.duration:g} s",
+               memory_bytes=args.budget * 1000.0 + sweep_bytes(pop * per_eval),
+               scenario_steps=float(args.budget) * per_eval * steps,
+               hint="use a smaller --budget or --popsize", force=args.force)
 
 
 class _BestBar:

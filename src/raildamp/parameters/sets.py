@@ -43,7 +43,9 @@ def _non_negative(name: str, value: float) -> float:
 
 
 def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool):  # true is not 1 kg
+        raise ParameterError(f"{name} must be a number, got {str(value).lower()} (a boolean)")
+    if not isinstance(value, (int, float)):
         try:
             value = float(value)
         except (TypeError, ValueError):

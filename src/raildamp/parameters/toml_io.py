@@ -63,6 +63,9 @@ def read_toml(path: str | os.PathLike, *, what: str) -> dict[str, Any]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"cannot read {what} file {str(path)!r}: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"cannot read {what} file {str(path)!r}: not UTF-8 text (byte "
+                          f"{exc.start}); a TOML file is text") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

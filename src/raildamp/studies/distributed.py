@@ -20,10 +20,13 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, SimulationError
 
 __all__ = ["LocalExecutor", "DaskExecutor", "open_executor", "split_evenly",
-           "evaluate_generation", "evaluate_chunk"]
+           "evaluate_generation", "evaluate_chunk", "DEFAULT_TIMEOUT_S"]
+
+#: Longest wait for one generation (or study) on Dask before it is resubmitted [s].
+DEFAULT_TIMEOUT_S = 600.0
 
 
 class LocalExecutor:
@@ -49,14 +52,20 @@ class DaskExecutor:
         A cluster this executor started (closed with it).
     chunks_per_worker : int
         Work items are split into about this many chunks per worker (default 1).
+    timeout_s : float
+        Longest wait for the results of one :meth:`map` (one generation) [s]; then the
+        items are submitted once more, and if that times out too, :meth:`map` raises
+        :class:`~raildamp.errors.SimulationError` (a dead worker must not hang a run).
     """
 
     name = "dask"
 
-    def __init__(self, client, cluster=None, *, chunks_per_worker: int = 1):
+    def __init__(self, client, cluster=None, *, chunks_per_worker: int = 1,
+                 timeout_s: float = DEFAULT_TIMEOUT_S):
         self.client = client
         self.cluster = cluster
         self.chunks_per_worker = int(chunks_per_worker)
+        self.timeout_s = float(timeout_s)
 
     @property
     def n_workers(self) -> int:
@@ -64,8 +73,26 @@ class DaskExecutor:
         return max(1, len(workers))
 
     def map(self, func: Callable, items: Sequence) -> list:
-        futures = self.client.map(func, list(items), pure=False)
-        return self.client.gather(futures)
+        from distributed import wait
+
+        for attempt in range(2):  # one resubmission: a worker that died may be replaced
+            futures = self.client.map(func, list(items), pure=False)
+            try:
+                wait(futures, timeout=self.timeout_s)
+            except TimeoutError:
+                self.client.cancel(futures)
+                continue
+            return self.client.gather(futures)
+        raise SimulationError(
+            f"the Dask cluster returned no result within {self.timeout_s:g} s, twice "
+            f"({self.n_workers_alive()} workers connected); every finished evaluation is "
+            f"kept: rerun the same command to resume")
+
+    def n_workers_alive(self) -> int:
+        try:
+            return len(self.client.scheduler_info().get("workers", {}))
+        except Exception:  # the scheduler may be gone too  # noqa: BLE001
+            return 0
 
     def describe(self) -> dict:
         return {"kind": "dask", "scheduler": self.client.scheduler.address,
@@ -78,7 +105,8 @@ class DaskExecutor:
 
 
 @contextlib.contextmanager
-def open_executor(dask: str | None = None, *, workers: int = 2) -> Iterator[Any]:
+def open_executor(dask: str | None = None, *, workers: int = 2,
+                  timeout_s: float = DEFAULT_TIMEOUT_S) -> Iterator[Any]:
     """An executor for ``--dask`` (``None``: local; ``"local"``; or a scheduler address).
 
     Raises
@@ -97,13 +125,13 @@ def open_executor(dask: str | None = None, *, workers: int = 2) -> Iterator[Any]
     if dask == "local":
         cluster = LocalCluster(n_workers=int(workers), threads_per_worker=1, processes=True,
                                dashboard_address=None)
-        executor = DaskExecutor(Client(cluster), cluster)
+        executor = DaskExecutor(Client(cluster), cluster, timeout_s=timeout_s)
     elif "://" in dask:
         try:
             client = Client(dask, timeout="20s")
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # ValueError: unknown protocol
             raise ConfigError(f"cannot connect to the Dask scheduler at {dask!r}: {exc}") from None
-        executor = DaskExecutor(client)
+        executor = DaskExecutor(client, timeout_s=timeout_s)
     else:
         raise ConfigError(f"--dask must be 'local' or a scheduler address such as "
                           f"tcp://host:8786, got {dask!r}")

@@ -47,6 +47,7 @@ import itertools
 import json
 import math
 import os
+import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -196,6 +197,14 @@ def _number(where: str, value, *, positive: bool = True) -> float:
     return value
 
 
+def _safe_name(name) -> str:
+    """A study name is a plain file name: it names the default output folder study-NAME."""
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", name):
+        raise ConfigError(f"[study] name must be a plain file name (letters, digits, '.', '_', "
+                          f"'-'; no '/' or '..'), got {name!r}")
+    return name
+
+
 def study_from_dict(data: dict, *, base_dir: str | os.PathLike = ".",
                     default_name: str = "study") -> StudyConfig:
     """Resolve a study from its TOML content (see the module docstring)."""
@@ -213,7 +222,8 @@ def study_from_dict(data: dict, *, base_dir: str | os.PathLike = ".",
             if sub not in allowed:
                 raise ConfigError(f"[{key}] " + str(did_you_mean(sub, allowed, what="key")))
     study = data.get("study", {})
-    name = str(study.get("name", default_name))
+    name = _safe_name(study["name"]) if "name" in study else \
+        re.sub(r"[^A-Za-z0-9._-]+", "-", str(default_name)).strip(".-") or "study"
     metric = study.get("metric", "transmissibility")
     if metric not in METRICS:
         raise did_you_mean(metric, METRICS, what="metric")
@@ -437,30 +447,29 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from .._io import atomic_path, atomic_write_text
+    from .._io import OutputFolder
     from ..simulate.result import provenance
 
-    out = result.out_dir
-    out.mkdir(parents=True, exist_ok=True)
-    buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=list(result.columns), lineterminator="\n")
-    writer.writeheader()
-    for row in result.rows:
-        writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in row.items()})
-    atomic_write_text(out / "results.csv", buf.getvalue())
-    table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(table, tmp)
-    doc = {"study": result.config.describe(), "crossovers": result.crossovers,
-           "rows": len(result.rows), "columns": list(result.columns),
-           "executor": executor.describe(),
-           "provenance": provenance(wall_time_s=result.wall_time_s)}
-    atomic_write_text(out / "study.json", json.dumps(doc, indent=1, allow_nan=True) + "\n")
-    if plot:
-        for name, (fig, _) in study_plots(result).items():
-            (out / "plots").mkdir(exist_ok=True)
-            with atomic_path(out / "plots" / f"{name}.png") as tmp:
-                fig.savefig(tmp, dpi=110, format="png")
+    with OutputFolder(result.out_dir, command="study") as folder:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=list(result.columns), lineterminator="\n")
+        writer.writeheader()
+        for row in result.rows:
+            writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v)
+                             for k, v in row.items()})
+        folder.write("results.csv", buf.getvalue())
+        table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
+        with folder.writer("results.parquet") as tmp:
+            pq.write_table(table, tmp)
+        doc = {"study": result.config.describe(), "crossovers": result.crossovers,
+               "rows": len(result.rows), "columns": list(result.columns),
+               "executor": executor.describe(),
+               "provenance": provenance(wall_time_s=result.wall_time_s)}
+        folder.write("study.json", json.dumps(doc, indent=1, allow_nan=True) + "\n")
+        if plot:
+            for name, (fig, _) in study_plots(result).items():
+                with folder.writer(f"plots/{name}.png") as tmp:
+                    fig.savefig(tmp, dpi=110, format="png")
 
 
 def _reference_index(v: StudyVariable, base: ParameterSet) -> int:

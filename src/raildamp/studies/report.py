@@ -27,7 +27,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .._io import atomic_write_bytes, atomic_write_text
+from .._io import OutputFolder, atomic_write_bytes, atomic_write_text
 from ..parameters import ParameterSet
 from ._document import Document, to_html, to_markdown
 from .claims import PERCENTAGE_CONVENTION, ClaimResult
@@ -641,7 +641,9 @@ def write_report(repro: Reproduction, out_dir: str | os.PathLike, *,
     Returns
     -------
     list of Path
-        The files written, in writing order (``report.html`` last).
+        The files written, in writing order (``report.html`` last; then ``manifest.json``,
+        see :class:`raildamp._io.OutputFolder`: a folder whose manifest says
+        ``"incomplete"`` holds a run that did not finish).
     """
     from ..errors import ConfigError
 
@@ -651,17 +653,18 @@ def write_report(repro: Reproduction, out_dir: str | os.PathLike, *,
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out {str(out)!r} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    with OutputFolder(out, command="reproduce") as folder:
+        return _write_report(repro, folder, formats=formats, log_frequency=log_frequency,
+                             on_stage=on_stage)
+
+
+def _write_report(repro, folder, *, formats, log_frequency, on_stage) -> list[Path]:
+    out = folder.root
     timings = {k: v for k, v in repro.timings.items()}
     written: list[Path] = []
 
     def put(rel: str, data: bytes | str) -> None:
-        path = out / rel
-        if isinstance(data, bytes):
-            _write_bytes(path, data)
-        else:
-            _write_text(path, data)
-        written.append(path)
+        written.append(folder.write(rel, data))
 
     # figures
     t0 = time.perf_counter()
@@ -710,4 +713,4 @@ def write_report(repro: Reproduction, out_dir: str | os.PathLike, *,
           f"in {repro.settings.mode} mode.", "note")
     put("report.md", to_markdown(doc))
     put("report.html", to_html(doc, "raildamp: reproduction of Shiao & Huynh (2024)"))
-    return written
+    return written  # manifest.json (status complete) follows, written by OutputFolder

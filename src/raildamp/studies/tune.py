@@ -13,9 +13,12 @@ allows:
   increasing, positive).
 
 Every generation is one call of the evaluator (one compiled batch, or one chunk per Dask
-worker). After each generation a checkpoint (the optimiser's state, including the seeded
-generator CMA-ES draws from, and every evaluation so far) is written atomically to
-``checkpoint.pkl``; running the same configuration again continues from it. The
+worker). After each generation a checkpoint (every evaluation so far and the run's state,
+as data: one ``.npz`` of arrays with the state as JSON text, read with
+``allow_pickle=False``) is written atomically to ``checkpoint.npz``; running the same
+configuration again continues from it. CMA-ES is not stored but rebuilt: a fresh optimiser
+of the same seed is asked and told the saved generations again (each asked point checked
+against the saved one), which gives it exactly the state it had. The
 configuration hash covers everything that changes the numbers (law, objective, grid,
 simulation settings, base parameters, bounds, optimiser, population, seed) but not the
 budget, so a larger ``budget`` extends a finished run. Differential evolution
@@ -23,7 +26,9 @@ budget, so a larger ``budget`` extends a finished run. Differential evolution
 again from its seed and served the saved values of the generations already evaluated
 (each checked to be the same population), then continues.
 
-The checkpoint is a pickle: only resume from directories you wrote yourself.
+Checkpoints of earlier raildamp versions were pickles (``checkpoint.pkl``); they are
+refused, never loaded (a pickle can run code). A run holds an exclusive lock on ``tune.lock`` in its folder
+(``fcntl.flock``), so a second run on the same folder stops with the holder's PID.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ import hashlib
 import io
 import json
 import math
-import pickle
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,11 +55,15 @@ from ..parameters import ParameterSet
 from .objectives import DIVERGED_PENALTY, simulation_settings
 
 __all__ = ["Variable", "SearchSpace", "build_search_space", "TuneConfig", "TuneResult",
-           "run_tune", "check_resumable", "OPTIMIZERS", "DEFAULT_BOUNDS", "CHECKPOINT_NAME"]
+           "run_tune", "check_resumable", "read_checkpoint", "OPTIMIZERS", "DEFAULT_BOUNDS",
+           "CHECKPOINT_NAME", "LOCK_NAME"]
 
 OPTIMIZERS = ("cma", "de")
-CHECKPOINT_NAME = "checkpoint.pkl"
-_FORMAT = 1
+CHECKPOINT_NAME = "checkpoint.npz"
+LEGACY_CHECKPOINT_NAME = "checkpoint.pkl"
+LOCK_NAME = "tune.lock"
+_FORMAT = 2
+_MAX_SEED = 2 ** 32 - 1  # numpy.random.RandomState, which CMA-ES draws from
 
 #: Tunable LawParameters fields: (kind, lower, upper) in SI units, in search-space order.
 DEFAULT_BOUNDS: dict[str, tuple[str, float, float]] = {
@@ -321,6 +330,9 @@ class TuneConfig:
             if isinstance(value, bool) or int(value) != value or value < low:
                 raise ParameterError(f"{key} must be an integer >= {low}, got {value!r}")
             object.__setattr__(self, key, int(value))
+        if self.seed > _MAX_SEED:
+            raise ParameterError(f"seed must be at most {_MAX_SEED} (2**32 - 1), got "
+                                 f"{self.seed}")
         if self.budget < self.popsize:
             raise ParameterError(f"budget ({self.budget}) must allow one generation of "
                                  f"{self.popsize} evaluations")
@@ -380,25 +392,98 @@ class TuneResult:
 
 
 # -- checkpoint ------------------------------------------------------------------------------
+def _encode_state(state: dict) -> bytes:
+    """The run state as an ``.npz``: the evaluations as arrays, the rest as JSON text."""
+    records = state["records"]
+    meta = {k: v for k, v in state.items() if k != "records"}
+    arrays = {
+        "state_json": np.frombuffer(json.dumps(meta, allow_nan=True).encode(), dtype=np.uint8),
+        "evaluation": np.array([r["evaluation"] for r in records], dtype=np.int64),
+        "generation": np.array([r["generation"] for r in records], dtype=np.int64),
+        "objective": np.array([r["objective"] for r in records], dtype=float),
+        "diverged": np.array([r["diverged"] for r in records], dtype=bool),
+        "x": np.array([r["x"] for r in records], dtype=float),
+        "values": np.array([r["values"] for r in records], dtype=float),
+    }
+    buf = io.BytesIO()
+    np.savez(buf, **arrays)
+    return buf.getvalue()
+
+
+def read_checkpoint(path) -> dict:
+    """The state a checkpoint holds (data only: never unpickles anything).
+
+    Raises
+    ------
+    ConfigError
+        If the file is not a raildamp checkpoint of this format.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(z["state_json"].tobytes().decode("utf-8"))
+            cols = {k: z[k] for k in ("evaluation", "generation", "objective", "diverged",
+                                      "x", "values")}
+    except (OSError, ValueError, KeyError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path} is not a readable raildamp checkpoint ({exc}); "
+                          f"use another --out or --restart") from None
+    if not isinstance(meta, dict) or meta.get("format") != _FORMAT:
+        raise ConfigError(f"{path} is not a raildamp tune checkpoint of this version; "
+                          f"use another --out or --restart")
+    meta["records"] = [
+        {"evaluation": int(e), "generation": int(g), "objective": float(o),
+         "diverged": bool(d), "x": np.array(x, dtype=float), "values": [float(v) for v in vals]}
+        for e, g, o, d, x, vals in zip(*(cols[k].tolist() if k != "x" else cols[k]
+                                         for k in ("evaluation", "generation", "objective",
+                                                   "diverged", "x", "values")))]
+    return meta
+
+
 def _load_checkpoint(out_dir: Path, config: TuneConfig) -> dict | None:
+    legacy = out_dir / LEGACY_CHECKPOINT_NAME
+    if legacy.exists():
+        raise ConfigError(f"{legacy} is a checkpoint of an older raildamp, a pickle: it is not "
+                          f"loaded (a pickle can run code); use --restart to start over (it is "
+                          f"then deleted) or another --out")
     path = out_dir / CHECKPOINT_NAME
     if not path.exists():
         return None
-    try:
-        state = pickle.loads(path.read_bytes())
-    except Exception as exc:  # a checkpoint is written atomically; this is not ours
-        raise ConfigError(f"{path} is not a readable raildamp checkpoint ({exc}); "
-                          f"use another --out or --restart") from None
-    if not isinstance(state, dict) or state.get("format") != _FORMAT:
-        raise ConfigError(f"{path} is not a raildamp tune checkpoint of this version; "
-                          f"use another --out or --restart")
+    state = read_checkpoint(path)
     if state["config_hash"] != config.config_hash():
-        old, new = state["config"], config.identity()
+        old = state["config"]
+        new = json.loads(json.dumps(config.identity()))  # tuples as JSON lists, as stored
         diff = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
         raise ConfigError(f"{out_dir} holds a checkpoint of a different tuning configuration "
                           f"(differs in: {', '.join(diff)}); use another --out, the same "
                           f"options, or --restart to discard it")
     return state
+
+
+@contextlib.contextmanager
+def _folder_lock(out_dir: Path):
+    """Hold an exclusive ``flock`` on ``out_dir/tune.lock`` (which names the holder's PID)."""
+    import fcntl
+
+    from .._io import os_reason
+    from ..errors import OutputError
+
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(out_dir / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise OutputError(out_dir, os_reason(exc)) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "unknown"
+            raise ConfigError(f"{out_dir} is in use by another raildamp tune (PID {holder}); "
+                              f"wait for it to finish or use another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the lock; the file stays (unlinking it would race)
 
 
 def check_resumable(config: TuneConfig, out_dir) -> bool:
@@ -459,7 +544,7 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
     ----------
     config : TuneConfig
     out_dir : path
-        Created if needed. Holds ``checkpoint.pkl`` (after every generation),
+        Created if needed. Holds ``checkpoint.npz`` (after every generation),
         ``history.csv`` (every evaluation; evaluation 0 is the paper default),
         ``summary.json``, ``best.toml`` and ``convergence.png``.
     executor : LocalExecutor or DaskExecutor, optional
@@ -477,12 +562,18 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
     ConfigError
         If ``out_dir`` holds a checkpoint of a different configuration.
     """
+    out_dir = Path(out_dir)
+    config.check_step_size()
+    with _folder_lock(out_dir):
+        return _run_locked(config, out_dir, executor=executor, restart=restart,
+                           progress=progress, plot=plot)
+
+
+def _run_locked(config, out_dir, *, executor, restart, progress, plot) -> TuneResult:
     from .distributed import LocalExecutor, evaluate_generation
 
     executor = executor or LocalExecutor()
-    out_dir = Path(out_dir)
     session_start = time.perf_counter()
-    config.check_step_size()
     state = None if restart else _load_checkpoint(out_dir, config)
     resumed = state is not None
     _remove_stale_temporaries(out_dir)
@@ -498,11 +589,10 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
                  "config": config.identity(), "default_params": default.to_dict(),
                  "crossover": crossover,
                  "records": [_record(0, 0, space.encode(default), default, value, bad, space)],
-                 "generations": 0, "optimizer_state": None,
-                 "converged": None, "wall_time_s": 0.0, "sessions": 0}
-        out_dir.mkdir(parents=True, exist_ok=True)
+                 "generations": 0, "converged": None, "wall_time_s": 0.0, "sessions": 0}
         if restart:
-            for name in ("history.csv", "summary.json", "best.toml", "convergence.png"):
+            for name in ("history.csv", "summary.json", "best.toml", "convergence.png",
+                         LEGACY_CHECKPOINT_NAME):
                 with contextlib.suppress(FileNotFoundError):
                     (out_dir / name).unlink()
     for stale in out_dir.glob(f".{CHECKPOINT_NAME}.*.tmp"):  # left by a killed run
@@ -521,7 +611,7 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
 
     def save() -> None:
         state["wall_time_s"] = wall_before + (time.perf_counter() - session_start)
-        atomic_write_bytes(out_dir / CHECKPOINT_NAME, pickle.dumps(state))
+        atomic_write_bytes(out_dir / CHECKPOINT_NAME, _encode_state(state))
         _write_history(out_dir / "history.csv", state["records"], space)
 
     def finish_generation(x, param_sets, values, bad):
@@ -552,16 +642,25 @@ def _run_cma(config, state, default, evaluate, finish_generation, save, report) 
     import cma
 
     space = config.space
-    if state["optimizer_state"] is None:
-        # CMA-ES draws from its own seeded generator (pickled with it), not numpy's global one
-        randn = np.random.RandomState(config.seed).randn
-        opts = {"bounds": [0.0, 1.0], "popsize": config.popsize, "seed": float("nan"),
-                "randn": randn, "verbose": -9, "verb_log": 0, "verb_disp": 0}
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # cma's notes, e.g. on bounds
-            es = cma.CMAEvolutionStrategy(space.encode(default), config.sigma0, opts)
-    else:
-        es = pickle.loads(state["optimizer_state"])
+    # CMA-ES draws from its own seeded generator, not numpy's global one
+    randn = np.random.RandomState(config.seed).randn
+    opts = {"bounds": [0.0, 1.0], "popsize": config.popsize, "seed": float("nan"),
+            "randn": randn, "verbose": -9, "verb_log": 0, "verb_disp": 0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # cma's notes, e.g. on bounds
+        es = cma.CMAEvolutionStrategy(space.encode(default), config.sigma0, opts)
+    # resume: ask and tell the saved generations again; the same seeded draws and the same
+    # values give the optimiser exactly the state it had (checked point by point)
+    for g in range(1, state["generations"] + 1):
+        rows = [r for r in state["records"] if r["generation"] == g]
+        asked = es.ask()
+        x = np.clip(np.array(asked, dtype=float), 0.0, 1.0)
+        if len(rows) != len(x) or not all(np.array_equal(r["x"], xi) for r, xi in zip(rows, x)):
+            raise SimulationError(
+                f"replaying the checkpoint, CMA-ES asked generation {g} for other points than "
+                f"it holds (another cma version?); rerun with --restart")
+        es.tell(asked, [r["objective"] for r in rows])
+        es.stop()  # as in the run: the stop test is part of the state
     while state["converged"] is None:
         done = len(state["records"]) - 1
         if done + config.popsize > config.budget:
@@ -575,7 +674,6 @@ def _run_cma(config, state, default, evaluate, finish_generation, save, report) 
         finish_generation(x, param_sets, values, bad)
         if stop:
             state["converged"] = "cma: " + ", ".join(sorted(stop))
-        state["optimizer_state"] = pickle.dumps(es)
         save()
         report()
 
