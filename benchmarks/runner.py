@@ -41,6 +41,7 @@ TARGETS = {
     "W3 steps/s on one core": (">=", 20e6),
     "import raildamp [s]": ("<=", 0.5),
     "first run, empty cache [s]": ("<=", 20.0),
+    "write / simulate time, result rows": ("<=", 1.0),
 }
 
 
@@ -265,6 +266,11 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
     if "cold_s" in extra:
         lines.append(f"first run with an empty compile cache (raildamp sweep --law all --count "
                      f"200, compile + 100 s runs): {extra['cold_s']:.1f} s")
+    if "write" in extra:
+        w = extra["write"]
+        lines.append(f"results writer: {w['rows']:,} rows (sh, 10 steps each) simulated in "
+                     f"{w['simulate_s']:.2f} s, written as CSV ({w['bytes'] / 2**20:.0f} MiB) "
+                     f"in {w['write_s']:.2f} s")
     lines += ["", "targets:" if not quick else
               "targets (--quick: the workloads are shortened, the W1 wall-time target applies "
               "to the full run):"]
@@ -298,14 +304,18 @@ def measured_targets(rows: list[Row], extra: dict) -> dict:
         out["import raildamp [s]"] = extra["import_s"]
     if "cold_s" in extra:
         out["first run, empty cache [s]"] = extra["cold_s"]
+    if "write" in extra:
+        out["write / simulate time, result rows"] = (extra["write"]["write_s"]
+                                                     / extra["write"]["simulate_s"])
     return out
 
 
 def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = None,
         suite=None, json_path: str | None = None, import_repeats: int = 5, out=print) -> dict:
     """Run the suite and print the report; returns the results as a dictionary."""
-    from raildamp.studies.bench import count_operations
+    from raildamp.studies.bench import count_operations, write_speed
 
+    custom = suite is not None  # the tests' miniature suite: a miniature writer line too
     suite = W.workloads(quick=quick) if suite is None else suite
     repeats = repeats or (3 if quick else 5)
     cold = (not quick) if cold is None else cold
@@ -314,6 +324,8 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
     laws = sorted({law for wl in suite for law in wl.laws})
     counts = {law: count_operations(law) for law in laws}
     rows = [run_workload(wl, repeats=repeats, counts=counts) for wl in suite]
+    extra["write"] = write_speed(W.WRITE_ROWS_TINY if custom else
+                                 W.WRITE_ROWS_QUICK if quick else W.WRITE_ROWS)
     extra["import_s"] = import_time(import_repeats)
     if cold:
         extra["cold_s"] = cold_start()
@@ -323,7 +335,9 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
               "workloads": [{**asdict(r), "ns_per_step": r.ns_per_step} for r in rows],
               "targets": measured_targets(rows, extra)}
     if json_path:
-        Path(json_path).write_text(json.dumps(result, indent=1, default=float))
+        from raildamp._io import atomic_write_text
+
+        atomic_write_text(json_path, json.dumps(result, indent=1, default=float))
     return result
 
 

@@ -203,6 +203,12 @@ def workloads(*, quick: bool = False) -> list[Workload]:
     ]
 
 
+#: Rows of the results-writer line (writing them must be faster than simulating them).
+WRITE_ROWS = 1_000_000
+WRITE_ROWS_QUICK = 200_000
+WRITE_ROWS_TINY = 2_000
+
+
 def tiny_workloads() -> list[Workload]:
     """Miniature versions (a few ms each) for the test of the benchmark machinery."""
     return [

@@ -57,7 +57,7 @@ def test_suite_runs_every_workload_against_both_baselines(capsys):
         assert f"{key}  " in text
     for phrase in ("ns/scenario-step", "numpy baseline", "solve_ivp baseline", "x faster",
                    "parallel efficiency", "roofline", "GFLOP/s", "of peak", "import raildamp",
-                   "targets:", "scaled"):
+                   "targets:", "scaled", "results writer"):
         assert phrase in text, phrase
     rows = {w["key"]: w for w in result["workloads"]}
     assert set(rows) == {"W1", "W2", "W3"}
@@ -85,6 +85,7 @@ def test_cli_finds_the_suite_and_refuses_a_checkout_without_it(tmp_path, monkeyp
 def test_cli_bench_runs_the_suite(monkeypatch, capsys):
     # the real command line, on the miniature workloads
     monkeypatch.setattr(workloads, "workloads", lambda quick=False: workloads.tiny_workloads())
+    monkeypatch.setattr(workloads, "WRITE_ROWS_QUICK", workloads.WRITE_ROWS_TINY)
     assert main(["bench", "--quick", "--repeats", "1", "--no-cold"]) == 0
     out = capsys.readouterr().out
     assert "raildamp bench --quick" in out and "W3  " in out

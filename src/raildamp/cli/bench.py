@@ -17,8 +17,8 @@ batch: 512 parameter variants × 40 frequencies × 30 s) and W3 (one scenario, o
 against the plain-numpy and solve_ivp baselines run in the same process (on a part of the
 workload, scaled; the scaling is printed). Prints per workload: wall time, ns per
 scenario-step, the ratio to each baseline, the parallel efficiency (1 thread against all)
-and a roofline line; then import time, a first run with an empty compile cache, and the
-targets. Needs the source checkout (the suite lives in benchmarks/, next to src/).
+and a roofline line; then import time, a first run with an empty compile cache, the results
+writer (1M rows simulated, then written as CSV: writing must be the faster), and the targets. Needs the source checkout (the suite lives in benchmarks/, next to src/).
 
 example: raildamp bench --quick
 """
@@ -63,8 +63,11 @@ def load_runner():
 
 
 def run(args: argparse.Namespace) -> int:
+    from ._common import check_output
+
     if args.repeats is not None and args.repeats < 1:
         raise ConfigError(f"--repeats must be a positive whole number, got {args.repeats}")
+    check_output(args.json, suffixes=(".json",), option="--json")
     runner = load_runner()
     runner.run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
                json_path=args.json)

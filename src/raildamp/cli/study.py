@@ -46,11 +46,11 @@ def run(args: argparse.Namespace) -> int:
     check_output(out, folder=True)
     n_laws = len(config.law_values)
     _check_size(config, len(groups), n_laws, force=args.force)
-    print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
-          f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
-          f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
             progress_bar("study") as bar:
+        print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
+              f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
+              f"-> {out}", file=sys.stderr)
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot)
     print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "

@@ -60,9 +60,8 @@ def expand_laws(names) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..studies import run_sweep
-
     from ..simulate.limits import check_size, sweep_bytes
+    from ..studies import run_sweep
 
     laws = expand_laws(args.law)
     check_output(args.out, suffixes=(".csv", ".json"))
@@ -80,18 +79,20 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar("sweep") as bar:
         sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude,
                           progress=bar.callback, **sim)
+    elapsed = time.perf_counter() - t0
+    check = check_dt_line(sweep, laws, freqs, args.amplitude, sim) if args.check_dt else None
+    if args.out is not None:  # written before anything is said: a failure is one line
+        sweep.save(args.out)
+    else:
+        sweep.result.write_csv(sys.stdout)
     for c in sweep.crossovers:
         print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
               f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
               f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
     print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s: "
-          f"{time.perf_counter() - t0:.2f} s", file=sys.stderr)
-    if args.check_dt:
-        print(check_dt_line(sweep, laws, freqs, args.amplitude, sim), file=sys.stderr)
-    if args.out is not None:
-        sweep.save(args.out)
-    else:
-        sweep.result.write_csv(sys.stdout)
+          f"{elapsed:.2f} s", file=sys.stderr)
+    if check:
+        print(check, file=sys.stderr)
     return 0
 
 

@@ -139,10 +139,8 @@ def build_config(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..studies.distributed import open_executor
+    from ..studies.distributed import DEFAULT_TIMEOUT_S, open_executor
     from ..studies.tune import check_resumable, run_tune
-
-    from ..studies.distributed import DEFAULT_TIMEOUT_S
 
     _check_size(args)
     config = build_config(args)
@@ -154,15 +152,18 @@ def run(args: argparse.Namespace) -> int:
     if not args.restart:
         check_resumable(config, out)  # a different configuration: one-line error, now
     bar = _BestBar(enabled=sys.stderr.isatty())
-    print(f"tune {config.law} on {config.objective.name}: {config.space.dimension} variables "
-          f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
-          f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
-          file=sys.stderr)
+    # the executor first: a bad --dask address is one line, before anything else is said
     with open_executor(args.dask, workers=args.workers,
                        timeout_s=args.dask_timeout or DEFAULT_TIMEOUT_S) as executor:
+        def banner() -> None:  # once the folder is locked: a busy folder is one line
+            print(f"tune {config.law} on {config.objective.name}: {config.space.dimension} "
+                  f"variables ({', '.join(v.name for v in config.space.variables)}), "
+                  f"{config.optimizer} popsize {config.popsize}, budget {config.budget}, "
+                  f"seed {config.seed} -> {out}", file=sys.stderr)
+
         try:
             result = run_tune(config, out, executor=executor, restart=args.restart,
-                              progress=bar, plot=not args.no_plot)
+                              progress=bar, plot=not args.no_plot, on_start=banner)
         finally:
             bar.close()
     if result.resumed:

@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 
-__all__ = ["count_operations"]
+__all__ = ["count_operations", "write_speed"]
 
 _FLOPS = ("fadd", "fsub", "fmul", "fdiv")
 _OTHER = ("fcmp", "select", "call double @llvm.fabs", "call double @llvm.maxnum",
@@ -63,3 +63,27 @@ def _function_body(ir: str, name: str) -> str:
         elif inside:
             out.append(line)
     return "\n".join(out)
+
+
+def write_speed(n_rows: int) -> dict:
+    """Seconds to simulate ``n_rows`` short scenarios (``sh``, 10 steps each) and to write
+    their result table as CSV text: writing must not take longer than simulating.
+
+    Returns
+    -------
+    dict
+        ``rows``, ``simulate_s``, ``write_s`` and ``bytes`` (of the CSV text).
+    """
+    import time
+
+    from ..excitation import SteppedSine
+    from ..simulate import simulate
+
+    freqs = np.linspace(0.1, 20.0, int(n_rows))
+    simulate("sh", SteppedSine(freqs[:64]), duration=0.01).to_csv_text()  # compile, load
+    t0 = time.perf_counter()
+    result = simulate("sh", SteppedSine(freqs), duration=0.01)
+    t1 = time.perf_counter()
+    text = result.to_csv_text()
+    t2 = time.perf_counter()
+    return {"rows": int(n_rows), "simulate_s": t1 - t0, "write_s": t2 - t1, "bytes": len(text)}

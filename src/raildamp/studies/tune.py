@@ -537,7 +537,7 @@ def _remove_stale_temporaries(out_dir: Path) -> None:
 
 def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = False,
              progress: Callable[[int, int, float], None] | None = None,
-             plot: bool = True) -> TuneResult:
+             plot: bool = True, on_start: Callable[[], None] | None = None) -> TuneResult:
     """Tune ``config.law``; write the outputs to ``out_dir``; resume from its checkpoint.
 
     Parameters
@@ -556,25 +556,30 @@ def run_tune(config: TuneConfig, out_dir, *, executor=None, restart: bool = Fals
         evaluations, best objective so far).
     plot : bool
         Write ``convergence.png`` (needs matplotlib).
+    on_start : callable, optional
+        Called once the folder is locked and its checkpoint accepted, before evaluating.
 
     Raises
     ------
     ConfigError
-        If ``out_dir`` holds a checkpoint of a different configuration.
+        If ``out_dir`` holds a checkpoint of a different configuration, an old pickle
+        checkpoint, or is locked by another run (the message names its PID).
     """
     out_dir = Path(out_dir)
     config.check_step_size()
     with _folder_lock(out_dir):
         return _run_locked(config, out_dir, executor=executor, restart=restart,
-                           progress=progress, plot=plot)
+                           progress=progress, plot=plot, on_start=on_start)
 
 
-def _run_locked(config, out_dir, *, executor, restart, progress, plot) -> TuneResult:
+def _run_locked(config, out_dir, *, executor, restart, progress, plot, on_start) -> TuneResult:
     from .distributed import LocalExecutor, evaluate_generation
 
     executor = executor or LocalExecutor()
     session_start = time.perf_counter()
     state = None if restart else _load_checkpoint(out_dir, config)
+    if on_start is not None:
+        on_start()
     resumed = state is not None
     _remove_stale_temporaries(out_dir)
     space, objective, sim = config.space, config.objective, config.simulation
