@@ -85,3 +85,28 @@ def test_bad_dask_address_is_a_config_error():
     with pytest.raises(ConfigError, match="scheduler address"):
         with open_executor("localhost:8786"):
             pass
+
+
+def _sleep_then_return(seconds):
+    import time
+
+    time.sleep(seconds)
+    return seconds
+
+
+def test_a_generation_that_never_returns_stops_the_run_with_one_line(dask_executor):
+    """A worker that hangs (or died with the work) must not hang the run: the items are
+    submitted twice, then the error says the finished evaluations are kept. (Last in this
+    module: the abandoned tasks keep the workers busy for a few seconds.)"""
+    import time
+
+    from raildamp.errors import SimulationError
+
+    stuck = DaskExecutor(dask_executor.client, timeout_s=0.5)
+    t0 = time.perf_counter()
+    with pytest.raises(SimulationError, match=r"no result within 0.5 s, twice .* rerun the "
+                                              r"same command to resume"):
+        stuck.map(_sleep_then_return, [4.0, 4.0])
+    assert time.perf_counter() - t0 < 3.5
+    assert DaskExecutor(dask_executor.client, timeout_s=30).map(_sleep_then_return,
+                                                               [0.01]) == [0.01]

@@ -247,7 +247,8 @@ def test_writing_rows_is_linear_in_their_number():
     # quadratic would be 64x (it was: 100k rows 5.7 s, 400k rows 64 s); linear is 8x
     assert timings[1] < 20 * timings[0] + 0.5 and timings[1] < 10.0, timings
     rows = result(3).records()
-    assert [r["frequency_hz"] for r in rows] == [0.1, 10.05, 20.0]
+    assert [r["frequency_hz"] for r in rows] == np.linspace(0.1, 20, 3).tolist()
+    assert set(rows[0]) >= {"law", "frequency_hz", "transmissibility", "energy_j"}
 
 
 # -- --check-dt (smaller ones) ---------------------------------------------------------------

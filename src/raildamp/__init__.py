@@ -41,7 +41,8 @@ try:  # the numba and numpy imports take a while: an interrupt there is not a tr
 except KeyboardInterrupt:
     if not _started_as_cli():
         raise
+    import os as _os
     import sys as _sys
 
-    print("raildamp: interrupted", file=_sys.stderr)
-    raise SystemExit(130) from None
+    print("raildamp: interrupted", file=_sys.stderr, flush=True)
+    _os._exit(130)  # not SystemExit: numba's C code saw the interrupt (see cli.entry_point)

@@ -8,13 +8,14 @@ anywhere, start-up included, prints one line and exits with code 130.
 
 from __future__ import annotations
 
-import argparse
 import sys
 
+# raildamp/__init__ has loaded these already; anything slower is imported inside main(),
+# where an interrupt is one line (argparse too)
 from .._version import __version__
 from ..errors import RaildampError
 
-__all__ = ["main"]
+__all__ = ["main", "entry_point"]
 
 
 def _subcommand_modules() -> list[str]:
@@ -24,13 +25,13 @@ def _subcommand_modules() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit code 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> "argparse.ArgumentParser":
+    import argparse
     import importlib
+
+    class _Parser(argparse.ArgumentParser):
+        def error(self, message: str):  # one line, exit code 2
+            self.exit(2, f"{self.prog}: error: {message}\n")
 
     parser = _Parser(prog="raildamp", description="Semi-active suspension control of railway "
                      "vehicles: control laws, a fast batched simulator, metrics.")
@@ -46,6 +47,41 @@ def main(argv: list[str] | None = None) -> int:
         return _main(argv)
     except KeyboardInterrupt:  # also while importing the subcommands or parsing
         return _interrupted()
+
+
+def entry_point() -> None:
+    """The ``raildamp`` program: :func:`main` on ``sys.argv``, then exit with its code.
+
+    After an interrupt the process ends with ``os._exit(130)``: once any C code has seen the
+    KeyboardInterrupt (numba's import does), the interpreter would otherwise end itself
+    with SIGINT (exit status -2) although the interrupt was handled.
+    """
+    import os
+
+    sys.unraisablehook = _unraisable_interrupt(sys.unraisablehook)
+    code = main()
+    if code == 130:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    sys.exit(code)
+
+
+def _unraisable_interrupt(default):
+    """An interrupt inside a C callback (llvmlite's, while numba compiles) is "ignored" by
+    Python; raise it again in the main thread instead, so it ends the run as any other."""
+    def hook(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            import _thread
+
+            _thread.interrupt_main()
+            return
+        default(unraisable)
+
+    return hook
 
 
 def _interrupted() -> int:
@@ -114,4 +150,4 @@ def _silence_stdout() -> None:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry_point()
