@@ -184,9 +184,11 @@ def test_an_interrupt_during_start_up_is_one_line_exit_130():
 
 def test_an_interrupt_while_running_is_one_line_exit_130(tmp_path):
     out = tmp_path / "s.csv"
+    # a test run started in the background inherits SIGINT ignored; the child must not
     proc = subprocess.Popen([sys.executable, "-m", "raildamp", "sweep", "--law", "all",
                              "--count", "400", "--out", str(out)],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(1.5)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
@@ -222,7 +224,9 @@ def test_the_csv_writer_matches_printf_exactly():
     text = csv_text(["law", "v", "n"], [labels, values, np.arange(values.size)])
     expected = "law,v,n\n" + "".join(f"{a},{'%.10g' % v},{i}\n"
                                      for i, (a, v) in enumerate(zip(labels, values.tolist())))
-    assert text == expected
+    assert text == expected  # the compiled writer (120,000 cells)
+    small = csv_text(["law", "v", "n"], [labels[:100], values[:100], np.arange(100)])
+    assert small == "".join(expected.splitlines(keepends=True)[:101])  # Python's
 
 
 def test_writing_rows_is_linear_in_their_number():

@@ -6,7 +6,8 @@ renders each float exactly as ``"%.10g" % v`` does: the ten significant digits a
 ``rint(|v|·10^(9−X))`` (half-even, as C's printf), and the few values that arithmetic
 cannot decide for certain (within 1e-5 of a rounding tie, or exponents beyond ±290) are
 formatted by Python first and copied in. Text columns (law names, labels) are written from
-a table of their distinct values.
+a table of their distinct values. Tables under 100,000 cells are formatted by Python (the
+same text), so a small run never waits for the writer to compile.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from ._jit import jit, parallel_jit, prange
 __all__ = ["csv_text"]
 
 _MAX_FLOAT_WIDTH = 17  # "-1.234567891e-300"
+_SMALL = 100_000  # cells below which Python formats the table (no compile needed)
 _POW10 = np.array([10.0 ** k for k in range(-300, 301)])  # _POW10[k + 300] = 10^k
 
 
@@ -170,6 +172,8 @@ def csv_text(header: Sequence[str], columns: Sequence) -> str:
     if n == 0:
         return head
     arrays = [np.asarray(c).ravel() for c in columns]
+    if n * len(arrays) < _SMALL:  # not worth compiling the writer for (a cold start)
+        return head + _python_rows(arrays)
     kind = np.array([a.dtype.kind != "f" for a in arrays], dtype=np.int64)
     slot = np.zeros(kind.size, dtype=np.int64)
     float_cols = [a for a in arrays if a.dtype.kind == "f"]
@@ -210,6 +214,13 @@ def csv_text(header: Sequence[str], columns: Sequence) -> str:
     body = np.concatenate([out[a * row_width:a * row_width + u]
                            for a, u in zip(starts[:-1].tolist(), used.tolist())])
     return head + body.tobytes().decode("ascii")
+
+
+def _python_rows(arrays) -> str:
+    """The same text, formatted by Python (small tables)."""
+    cols = [["%.10g" % v for v in a.tolist()] if a.dtype.kind == "f" else
+            [str(v) for v in a.tolist()] for a in arrays]
+    return "".join(",".join(row) + "\n" for row in zip(*cols))
 
 
 def _table(items: list[bytes]) -> tuple[np.ndarray, np.ndarray]:

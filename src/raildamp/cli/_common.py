@@ -179,7 +179,7 @@ def check_output(path: str | None, *, suffixes: tuple[str, ...] = (), folder: bo
 def add_force_option(parser) -> None:
     parser.add_argument("--force", action="store_true",
                         help="run even when the estimated memory or number of steps is above "
-                             "the limits (see 'Sizes' in docs/cli.md)")
+                             "the limits (half the RAM, 1e11 scenario-steps)")
 
 
 def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":

@@ -197,6 +197,12 @@ def _number(where: str, value, *, positive: bool = True) -> float:
     return value
 
 
+def _boolean(where: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{where} must be true or false, got {value!r}")
+    return value
+
+
 def _safe_name(name) -> str:
     """A study name is a plain file name: it names the default output folder study-NAME."""
     if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", name):
@@ -250,7 +256,8 @@ def study_from_dict(data: dict, *, base_dir: str | os.PathLike = ".",
             raise ConfigError(f"[frequencies] count must be a positive integer, got {count!r}")
         grid = frequency_grid(_number("[frequencies] fmin", fdata.get("fmin", 0.5)),
                               _number("[frequencies] fmax", fdata.get("fmax", 20.0)), count,
-                              log=bool(fdata.get("log", False))).tolist()
+                              log=_boolean("[frequencies] log", fdata.get("log", False))
+                              ).tolist()
 
     sdata = dict(data.get("simulation", {}))
     for key in ("duration", "dt", "controller_period"):
