@@ -78,7 +78,8 @@ def check_ride_size(n_laws: int, speeds_kmh, args) -> None:
     chunk = min(n_steps, RIDE_CHUNK_STEPS)
     dx = min(0.25, args.wavelength_min / 4.0)
     track_points = max(speeds_kmh) / 3.6 * args.duration / dx
-    memory = (history_bytes(n_speeds, chunk, 8 + 2 + 2) + 8.0 * 5 * track_points
+    memory = (history_bytes(n_laws * n_speeds, chunk, 8) + history_bytes(n_speeds, chunk, 4)
+              + 8.0 * 5 * track_points
               + 8.0 * args.components * 2 * 256)
     check_size(f"{n_laws} laws × {n_speeds} speeds × {args.duration:g} s at dt {args.dt:g} s",
                memory_bytes=memory, scenario_steps=n_laws * n_speeds * n_steps,

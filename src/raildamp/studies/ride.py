@@ -553,7 +553,8 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     n_components : int
         Cosines of the ``"cosines"`` synthesis.
     progress : callable, optional
-        ``progress(done, total)`` in laws.
+        ``progress(done, total)`` in time chunks (:data:`RIDE_CHUNK_STEPS` steps each, all
+        laws and speeds at once).
 
     Returns
     -------
@@ -604,49 +605,53 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     window_start = np.zeros(0)
     sim_wall = kernel = 0.0
     sim_settings = {}
-    for i, law in enumerate(law_objs):
-        # time chunks of at most RIDE_CHUNK_STEPS steps, each continuing the last: the
-        # histories and inputs held at once do not grow with the duration
-        streams = [StreamingComfort(fs, n_steps, discard=k0, window_s=_EN12299_WINDOW_S,
-                                    band_hz=_SPERLING_BAND_HZ) for _ in range(n_v)]
-        yw_sq = np.zeros(n_v)
-        res, raw_parts = None, []
-        for start in range(0, n_steps, chunk):
-            stop = min(n_steps, start + chunk)
-            local_k0 = min(max(k0 - start, 0), stop - start)
-            res = simulate([Controller(law, resolved)], exc, duration=(stop - start) * dt,
-                           dt=dt, evaluation=evaluation, controller_period=controller_period,
-                           settle=local_k0 * dt if local_k0 < stop - start else 0.0,
-                           history_every=1, continue_from=res)
-            sim_wall += res.provenance["wall_time_s"]
-            kernel += res.provenance["kernel_time_s"]
-            if local_k0 < stop - start:  # the chunk reaches into the metric window
-                raw_parts.append(res.raw)
+    # time chunks of at most RIDE_CHUNK_STEPS steps, each continuing the last, every law in
+    # one batch (the track input is evaluated once per chunk): the histories and inputs
+    # held at once do not grow with the duration
+    streams = [[StreamingComfort(fs, n_steps, discard=k0, window_s=_EN12299_WINDOW_S,
+                                 band_hz=_SPERLING_BAND_HZ) for _ in range(n_v)]
+               for _ in range(n_l)]
+    yw_sq = np.zeros((n_l, n_v))
+    controllers = [Controller(law, resolved) for law in law_objs]
+    res, raw_parts = None, []
+    starts = range(0, n_steps, chunk)
+    for c, start in enumerate(starts):
+        stop = min(n_steps, start + chunk)
+        local_k0 = min(max(k0 - start, 0), stop - start)
+        res = simulate(controllers, exc, duration=(stop - start) * dt, dt=dt,
+                       evaluation=evaluation, controller_period=controller_period,
+                       settle=local_k0 * dt if local_k0 < stop - start else 0.0,
+                       history_every=1, continue_from=res)
+        sim_wall += res.provenance["wall_time_s"]
+        kernel += res.provenance["kernel_time_s"]
+        if local_k0 < stop - start:  # the chunk reaches into the metric window
+            raw_parts.append(res.raw)
+        for i in range(n_l):
             for j in range(n_v):
-                streams[j].feed(res.history[0, j, :, 3])  # a1_m_s2 (HISTORY_SIGNALS)
-                yw = res.history[0, j, local_k0:, 6]
-                yw_sq[j] += float(np.sum(yw * yw))
-            res = dataclasses.replace(res, history=None)
-        sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
-        sim_settings.update(duration_s=duration, settle_s=settle, start_time_s=0.0)
-        whole = dataclasses.replace(res, raw=_merge_sums(raw_parts))
-        for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
-                     "peak_stroke_m", "rms_force_n", "share_cmax"):
-            metrics[name][i] = getattr(whole, name)[0]
+                streams[i][j].feed(res.history[i, j, :, 3])  # a1_m_s2 (HISTORY_SIGNALS)
+                yw = res.history[i, j, local_k0:, 6]
+                yw_sq[i, j] += float(np.sum(yw * yw))
+        res = dataclasses.replace(res, history=None)
+        if progress is not None:
+            progress(c + 1, len(starts))
+    sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
+    sim_settings.update(duration_s=duration, settle_s=settle, start_time_s=0.0)
+    whole = dataclasses.replace(res, raw=_merge_sums(raw_parts))
+    for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
+                 "peak_stroke_m", "rms_force_n", "share_cmax"):
+        metrics[name][:] = getattr(whole, name)
+    for i in range(n_l):
         cc_law = []
-        for j, st in enumerate(streams):
+        for j, st in enumerate(streams[i]):
             metrics["wd_rms_m_s2"][i, j] = st.wd_rms_m_s2
             metrics["sperling_wz"][i, j] = st.sperling_wz
             metrics["en12299_lateral"][i, j] = st.en12299_lateral
             metrics["a_yp95_m_s2"][i, j] = st.a_yp95_m_s2
             metrics["cc_y_max_m_s2"][i, j] = float(np.max(st.cc_y_m_s2))
-            metrics["track_rms_m"][i, j] = float(np.sqrt(yw_sq[j] / (n_steps - k0)))
+            metrics["track_rms_m"][i, j] = float(np.sqrt(yw_sq[i, j] / (n_steps - k0)))
             cc_law.append(st.cc_y_m_s2)
             window_start = st.window_start_s
         cc_rows.append(cc_law)
-        del res, whole
-        if progress is not None:
-            progress(i + 1, n_l)
     t_end = time.perf_counter()
 
     settings = {
