@@ -11,7 +11,8 @@ from ._progress import progress_bar
 __all__ = ["plural", "number", "positive_number", "number_list", "positive_int",
            "add_parameter_options", "add_frequency_options", "frequencies", "add_law_option",
            "add_dask_options", "resolve_parameters", "progress_bar", "add_simulation_options",
-           "simulation_kwargs", "add_model_options", "resolve_model"]
+           "simulation_kwargs", "add_model_options", "resolve_model", "check_output",
+           "add_force_option"]
 
 
 def plural(count: int, word: str, many: str | None = None) -> str:
@@ -192,3 +193,28 @@ def simulation_kwargs(args: argparse.Namespace) -> dict:
     if hasattr(args, "model"):
         kwargs["model"] = resolve_model(args)
     return kwargs
+
+
+def check_output(path: str | None, *, suffixes: tuple[str, ...] = (), folder: bool = False,
+                 option: str = "--out") -> str | None:
+    """Refuse an output that cannot be written before any work starts (one rule for every
+    command: the folder holding it must exist, an output folder itself may be created).
+
+    ``None`` (option not given) passes; an empty string is refused (it has no one meaning).
+    """
+    from .._io import check_output_path
+
+    if path is None:
+        return None
+    if path == "":
+        check_output_path(path)  # refused: an empty path, whatever the suffixes
+    if suffixes and not folder and not path.lower().endswith(suffixes):
+        raise ConfigError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
+    check_output_path(path, folder=folder)
+    return path
+
+
+def add_force_option(parser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="run even when the estimated memory or number of steps is above "
+                             "the limits (half the RAM, 1e11 scenario-steps)")

@@ -6,8 +6,8 @@ import argparse
 import sys
 import time
 
-from ._common import (add_model_options, add_parameter_options, plural, progress_bar,
-                      resolve_model, resolve_parameters)
+from ._common import (add_model_options, add_parameter_options, check_output, plural,
+                      progress_bar, resolve_model, resolve_parameters)
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -27,6 +27,10 @@ literal Eq. 2), and writes into DIR:
                 matches the paper's, its size is more than 10 points off
   sensitivity.json, results.csv (every figure's data), sweeps/*.csv, provenance.json
   figures/      the paper's Figs. 2–9, the damping coefficient at 14.6 Hz, sensitivity (PNG, SVG)
+  manifest.json written first as "status": "incomplete" (the previous run's files are
+                removed then), last as "complete" with every file and its SHA-256
+
+DIR is created if missing (its parent folder must exist).
 
 --quick runs a coarse grid (58 frequencies) and 20 s runs for a look in seconds.
 
@@ -73,14 +77,11 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     from pathlib import Path
 
-    from ..errors import ConfigError
     from ..studies.report import ours_text, paper_text, write_report
     from ..studies.reproduce import paper_settings, quick_settings, run_reproduction
     from ..studies.selector import describe_selectors
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {args.out!r} exists and is not a folder")
+    out = Path(check_output(args.out, folder=True))
     if resolve_model(args) != "quarter-lateral":
         raise ConfigError("reproduce runs the paper's quarter-lateral model; simulate other "
                           "models with sweep, ride, tune or study")

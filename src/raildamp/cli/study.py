@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, add_model_options, plural, progress_bar, resolve_model
+from ._common import (add_dask_options, add_force_option, add_model_options, check_output,
+                      plural, progress_bar, resolve_model)
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -14,10 +15,12 @@ damper or control parameter, the input amplitude, or the law), each as a stepped
 sweep over its frequency grid; write one tidy table (results.csv, one row per scenario,
 law and frequency; also results.parquet when pyarrow is installed, or always with
 --parquet), study.json (resolved study, selector frequencies, provenance) and
-plots/<variable>.png (the metric's band mean against each variable) to --out DIR. A mixed
-law's unset fc/fcn is, per scenario group, the crossover of its component laws on the
-paper's protocol, as in every command (docs/conventions.md); stderr, the selector_hz
-column and study.json say which was used and where it came from.
+plots/<variable>.png (the metric's band mean against each variable) to --out DIR (created
+if missing; its parent folder must exist), and last manifest.json: "status": "complete"
+with every file, or "incomplete" if the run did not finish. A rerun removes the files of
+the previous run first. A mixed law's unset fc/fcn is, per scenario group, the crossover
+of its component laws on the paper's protocol, as in every command (docs/conventions.md);
+stderr, the selector_hz column and study.json say which was used and where it came from.
 See examples/study_load.toml and docs/tuning.md.
 
 example: raildamp study examples/study_load.toml --out study-load
@@ -37,6 +40,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--parquet", action="store_true",
                    help="also write results.parquet, and fail now if pyarrow is missing "
                         "(default: written when pyarrow is installed)")
+    add_force_option(p)
     p.set_defaults(run=run)
 
 
@@ -61,14 +65,16 @@ def run(args: argparse.Namespace) -> int:
     groups = config.groups()  # validates every combination before anything runs
     if args.parquet:
         _require_pyarrow()
-    out = args.out or f"study-{config.name}"
+    out = args.out if args.out is not None else f"study-{config.name}"
+    check_output(out, folder=True)
     n_laws = len(config.law_values)
+    _check_size(config, len(groups), n_laws, force=args.force)
     n_freqs = plural(len(config.frequency_hz), "frequency", "frequencies")
-    print(f"study {config.name}: {plural(len(groups), 'scenario group')} × "
-          f"{plural(n_laws, 'law')} × {n_freqs} × {config.simulation['duration']:g} s "
-          f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
             progress_bar("study", unit="groups") as bar:
+        print(f"study {config.name}: {plural(len(groups), 'scenario group')} × "
+              f"{plural(n_laws, 'law')} × {n_freqs} × {config.simulation['duration']:g} s "
+              f"-> {out}", file=sys.stderr)
         result = run_study(config, out, executor=executor, progress=bar,
                            plot=not args.no_plot, parquet=True if args.parquet else None)
     for rec in result.selector_frequencies:
@@ -78,3 +84,15 @@ def run(args: argparse.Namespace) -> int:
     print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}",
           file=sys.stderr)
     return 0
+
+
+def _check_size(config, n_groups: int, n_laws: int, *, force: bool) -> None:
+    from ..simulate.limits import check_size, sweep_bytes
+
+    n = n_groups * n_laws * len(config.frequency_hz)
+    sim = config.simulation
+    check_size(f"{n_groups} scenario groups × {n_laws} laws × {len(config.frequency_hz)} "
+               f"frequencies × {sim['duration']:g} s", memory_bytes=2 * sweep_bytes(n),
+               scenario_steps=n * round(sim["duration"] / sim["dt"]),
+               hint="vary fewer values or use fewer frequencies, a shorter duration or a "
+                    "larger dt", force=force)

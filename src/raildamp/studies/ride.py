@@ -36,7 +36,8 @@ from ..errors import ParameterError
 from ..excitation import SampledInput
 from ..excitation.spectra import TrackSpectrum, get_spectrum
 from ..excitation.track import TrackIrregularity, _uniform_step, synthesize_irregularity
-from ..parameters import ParameterSet
+from ..metrics.comfort_stream import StreamingComfort
+from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParameters
 from .selector import resolve_selector_frequencies, selector_records_dict
 
 __all__ = [
@@ -203,6 +204,62 @@ def prepare_track(track, *, length_m: float, seed: int | None = None,
             f"track is {track.length_m:.6g} m long; the ride needs {length_m:.6g} m "
             "(fastest speed × duration): shorten the duration or lower the speed")
     return track
+
+
+#: Steps simulated at once by :func:`run_ride` (131 s at 1 ms): histories of one chunk only.
+RIDE_CHUNK_STEPS = 1 << 17
+
+
+def _peak_columns(result) -> list[int]:
+    """The metric columns of ``result`` that are peaks (the rest are sums and counts)."""
+    from ..simulate import _generic as G
+    from ..simulate import _kernel as K
+
+    peaks = [getattr(K, n) for n in dir(K) if n.startswith("OUT_MAX_")]
+    if result.raw.shape[-1] > K.N_OUT:  # the generic kernel's per-signal, per-damper peaks
+        base = K.N_OUT + G.N_SIG_COLS * len(result.signals)
+        peaks += [K.N_OUT + G.N_SIG_COLS * i + G.SIG_MAX for i in range(len(result.signals))]
+        peaks += [base + G.N_DAMP_COLS * j + G.DAMP_MAX_D for j in range(len(result.dampers))]
+    return peaks
+
+
+def _track_input(result, excitation, lo: int, hi: int, dt: float) -> np.ndarray:
+    """The track input ``yw`` [m] of every scenario at steps ``lo+1 … hi`` (global): from the
+    histories when the model records it, else from the excitation itself."""
+    n_keep = hi - lo
+    if "yw_m" in result.history_signals:
+        return result.history_signal("yw_m")[:, :, result.history.shape[2] - n_keep:]
+    times = (lo + 1 + np.arange(n_keep)) * dt
+    rows = np.array([np.asarray(sig(times), dtype=float) for sig in excitation.signals])
+    return np.broadcast_to(rows, (result.raw.shape[0],) + rows.shape)
+
+
+def _merge_sums(parts: list[np.ndarray], peaks: list[int]) -> np.ndarray:
+    """The kernel's metric columns of consecutive chunks as those of one run: sums and
+    counts add, the ``peaks`` columns and the status take the largest, the failure step
+    the first."""
+    from ..simulate import _kernel as K
+
+    if len(parts) == 1:
+        return parts[0]
+    stack = np.stack(parts)
+    out = stack.sum(axis=0)
+    peaks = list(peaks) + [K.OUT_STATUS]
+    out[..., peaks] = stack[..., peaks].max(axis=0)
+    fail = stack[..., K.OUT_FAIL_STEP]
+    first = np.argmax(fail != 0, axis=0)
+    out[..., K.OUT_FAIL_STEP] = np.take_along_axis(fail, first[None], axis=0)[0]
+    return out
+
+
+def _streamed_input(track: TrackIrregularity, speeds_kmh: np.ndarray) -> SampledInput:
+    """yw(t) = η(V·t) for each speed, evaluated for whatever times a chunk asks."""
+    signals = [track.signal_at_speed(speed_m_s=v / 3.6) for v in speeds_kmh]
+    lam_min = track.band_wavelength_m[0] if track.band_wavelength_m else \
+        2.0 * float(np.min(np.diff(track.position_m)))
+    return SampledInput(signals, labels={"speed_kmh": speeds_kmh},
+                        max_frequency_hz=float(np.max(speeds_kmh)) / 3.6 / lam_min,
+                        description=_track_description(track))
 
 
 class _CachedSignal:
@@ -397,22 +454,6 @@ class RideResult:
 # ----------------------------------------------------------------------------- study
 
 
-def _comfort_of(a: np.ndarray, fs: float, k0: int, settle: float) -> dict:
-    from ..metrics.comfort import apply_weighting, en12299_lateral, sperling_wz
-
-    aw = apply_weighting(a, fs, weighting="wd")
-    en = en12299_lateral(a, fs, window_s=_EN12299_WINDOW_S, discard_s=settle)
-    return {
-        "wd_rms_m_s2": float(np.sqrt(np.mean(aw[k0:] ** 2))),
-        "sperling_wz": sperling_wz(a[k0:], fs, direction="lateral", band_hz=_SPERLING_BAND_HZ),
-        "en12299_lateral": en.n_mv_lateral,
-        "a_yp95_m_s2": en.a_yp95_m_s2,
-        "cc_y_max_m_s2": float(np.max(en.cc_y_m_s2)),
-        "_cc_y": en.cc_y_m_s2,
-        "_window_start_s": en.window_start_s,
-    }
-
-
 def _check_common(duration, dt, settle) -> tuple[float, float, float]:
     for name, val in (("duration", duration), ("dt", dt)):
         if not (isinstance(val, (int, float, np.integer, np.floating)) and math.isfinite(val)
@@ -438,7 +479,7 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
              controller_period: float | None = None, seed: int | None = None,
              rng: np.random.Generator | None = None, method: str = "cosines",
              wavelength_min_m: float = 1.0, wavelength_max_m: float = 120.0,
-             n_components: int = 4000,
+             n_components: int = 4000, model=None,
              progress: Callable[[int, int], None] | None = None) -> RideResult:
     """Ride comfort of ``laws`` at each speed on one seeded track.
 
@@ -446,6 +487,9 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     ----------
     laws : sequence of str or ControlLaw
         Rows of the result, e.g. :data:`raildamp.control.PAPER_LAWS`.
+    model : str or VehicleModel, optional
+        The vehicle model (default ``quarter-lateral``); the comfort is computed from its
+        reference acceleration output (the carbody's).
     speed_kmh : float or sequence of float
         Speeds [km/h], > 0 (columns).
     track : str, TrackSpectrum or TrackIrregularity
@@ -473,7 +517,8 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     n_components : int
         Cosines of the ``"cosines"`` synthesis.
     progress : callable, optional
-        ``progress(done, total)`` in laws.
+        ``progress(done, total)`` in time chunks (:data:`RIDE_CHUNK_STEPS` steps each, all
+        laws and speeds at once).
 
     Returns
     -------
@@ -506,14 +551,17 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     trk = prepare_track(track, length_m=length, seed=seed, rng=rng, method=method,
                         wavelength_min_m=wavelength_min_m, wavelength_max_m=wavelength_max_m,
                         n_components=n_components)
-    exc = _sampled_input(trk, speeds, duration=duration, dt=dt)
+    exc = _streamed_input(trk, speeds)
     from ..simulate import check_step_size
 
-    check_step_size([params], dt, exc.max_frequency_hz())  # fail before resolving fc/fcn
-    resolved, selector_info = resolve_selector_frequencies(law_objs, params)
+    check_step_size([params], dt, exc.max_frequency_hz(), model=model)  # before fc/fcn
+    resolved, selector_info = resolve_selector_frequencies(law_objs, params, model=model)
 
     fs = 1.0 / dt
     k0 = int(round(settle / dt))
+    n_steps = int(round(duration / dt))
+    ctrl_steps = 1 if controller_period is None else max(1, int(round(controller_period / dt)))
+    chunk = max(ctrl_steps, (RIDE_CHUNK_STEPS // ctrl_steps) * ctrl_steps)
     n_l, n_v = len(law_objs), speeds.size
     names = RIDE_COLUMNS[2:] + RIDE_EXTRA_COLUMNS
     metrics = {c: np.full((n_l, n_v), np.nan) for c in names}
@@ -521,32 +569,55 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
     window_start = np.zeros(0)
     sim_wall = kernel = 0.0
     sim_settings = {}
-    for i, law in enumerate(law_objs):
-        res = simulate([Controller(law, resolved)], exc, duration=duration, dt=dt,
+    # time chunks of at most RIDE_CHUNK_STEPS steps, each continuing the last, every law in
+    # one batch (the track input is evaluated once per chunk): the histories and inputs
+    # held at once do not grow with the duration
+    streams = [[StreamingComfort(fs, n_steps, discard=k0, window_s=_EN12299_WINDOW_S,
+                                 band_hz=_SPERLING_BAND_HZ) for _ in range(n_v)]
+               for _ in range(n_l)]
+    yw_sq = np.zeros((n_l, n_v))
+    controllers = [Controller(law, resolved) for law in law_objs]
+    res, raw_parts = None, []
+    starts = range(0, n_steps, chunk)
+    for c, start in enumerate(starts):
+        stop = min(n_steps, start + chunk)
+        local_k0 = min(max(k0 - start, 0), stop - start)
+        res = simulate(controllers, exc, duration=(stop - start) * dt, dt=dt,
                        evaluation=evaluation, controller_period=controller_period,
-                       settle=settle, history_every=1)
+                       settle=local_k0 * dt if local_k0 < stop - start else 0.0,
+                       history_every=1, continue_from=res, model=model)
         sim_wall += res.provenance["wall_time_s"]
         kernel += res.provenance["kernel_time_s"]
-        sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
-        for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
-                     "peak_stroke_m", "rms_force_n", "share_cmax"):
-            metrics[name][i] = getattr(res, name)[0]
-        accel, track_input = res.history_signal("a1_m_s2"), res.history_signal("yw_m")
-        cc_law = []
-        for j in range(n_v):
-            a = accel[0, j]
-            yw = track_input[0, j, k0:]
-            comfort = _comfort_of(a, fs, k0, settle)
-            for name, value in comfort.items():
-                if not name.startswith("_"):
-                    metrics[name][i, j] = value
-            metrics["track_rms_m"][i, j] = float(np.sqrt(np.mean(yw**2)))
-            cc_law.append(comfort["_cc_y"])
-            window_start = comfort["_window_start_s"]
-        cc_rows.append(cc_law)
-        del res
+        if local_k0 < stop - start:  # the chunk reaches into the metric window
+            raw_parts.append(res.raw)
+        accel = res.history_signal(res.reference_outputs[2])  # the carbody's ÿ
+        track_input = _track_input(res, exc, start + local_k0, stop, dt)
+        for i in range(n_l):
+            for j in range(n_v):
+                streams[i][j].feed(accel[i, j])
+                yw = track_input[i, j]
+                yw_sq[i, j] += float(np.sum(yw * yw))
+        res = dataclasses.replace(res, history=None)
         if progress is not None:
-            progress(i + 1, n_l)
+            progress(c + 1, len(starts))
+    sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
+    sim_settings.update(duration_s=duration, settle_s=settle, start_time_s=0.0)
+    whole = dataclasses.replace(res, raw=_merge_sums(raw_parts, _peak_columns(res)))
+    for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
+                 "peak_stroke_m", "rms_force_n", "share_cmax"):
+        metrics[name][:] = getattr(whole, name)
+    for i in range(n_l):
+        cc_law = []
+        for j, st in enumerate(streams[i]):
+            metrics["wd_rms_m_s2"][i, j] = st.wd_rms_m_s2
+            metrics["sperling_wz"][i, j] = st.sperling_wz
+            metrics["en12299_lateral"][i, j] = st.en12299_lateral
+            metrics["a_yp95_m_s2"][i, j] = st.a_yp95_m_s2
+            metrics["cc_y_max_m_s2"][i, j] = float(np.max(st.cc_y_m_s2))
+            metrics["track_rms_m"][i, j] = float(np.sqrt(yw_sq[i, j] / (n_steps - k0)))
+            cc_law.append(st.cc_y_m_s2)
+            window_start = st.window_start_s
+        cc_rows.append(cc_law)
     t_end = time.perf_counter()
 
     settings = {
