@@ -21,6 +21,7 @@ choices are in ``docs/ride-comfort.md`` and :mod:`raildamp.metrics.comfort`.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
