@@ -651,7 +651,6 @@ def _run_cma(config, space, state, default, evaluate, finish_generation, save,
 
     import cma
 
-    space = config.space
     # CMA-ES draws from its own seeded generator, not numpy's global one
     randn = np.random.RandomState(config.seed).randn
     opts = {"bounds": [0.0, 1.0], "popsize": config.popsize, "seed": float("nan"),
