@@ -1,0 +1,1 @@
+def export_fmu(*a, **k): raise NotImplementedError
