@@ -46,8 +46,8 @@ def find_compiler() -> list[str]:
     spec = os.environ.get("CC", "").strip() or "cc"
     command = shlex.split(spec)
     if not command or shutil.which(command[0]) is None:
-        raise CompilerNotFoundError(f"no C compiler: looked for {spec!r} on PATH "
-                                    "(install one or set $CC)")
+        origin = "from $CC" if os.environ.get("CC", "").strip() else "the default; set $CC"
+        raise CompilerNotFoundError(f"no C compiler: looked for {command[0]!r} ({origin})")
     return command
 
 

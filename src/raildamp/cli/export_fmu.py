@@ -1,0 +1,45 @@
+"""``raildamp export-fmu``: one law as an FMI 2.0 co-simulation FMU."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import add_parameter_options, positive_number, resolve_parameters
+
+HELP = "export a control law as an FMI 2.0 co-simulation FMU (C99, built with $CC)"
+DESCRIPTION = HELP + """.
+
+The FMU's inputs are the measured signals (relative_displacement [m], relative_velocity
+[m/s], body_velocity [m/s], body_acceleration [m/s2]), its output the damping coefficient
+[N.s/m], its parameters the law's own (with units) and sample_period [s]. It holds the
+binary for this host (linux64) and the C sources (sources/) to build it elsewhere. A mixed
+law without --fc/--fcn gets the crossover frequency, as in `raildamp ride`. The compiler is
+$CC (default cc)."""
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("export-fmu", help=HELP, description=DESCRIPTION,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--law", required=True, metavar="NAME", help="law name (see `raildamp laws`)")
+    p.add_argument("--period-s", type=positive_number, default=1e-3,
+                   help="controller sample period [s] (default 0.001)")
+    p.add_argument("--out", required=True, metavar="FILE.fmu", help="FMU to write")
+    add_parameter_options(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..control import get_law
+    from ..export import export_fmu
+    from ..studies.ride import resolve_selector_frequencies
+
+    law = get_law(args.law)
+    params = resolve_parameters(args)
+    params, info = resolve_selector_frequencies([law], params)
+    out = export_fmu(law, params, args.out, period_s=args.period_s)
+    selector = ""
+    if law.selector:
+        s = info[law.selector]
+        selector = f", {law.selector}={s['value_hz']:.6g} ({s['source']})"
+    print(f"wrote {out} (law {law.name}{selector}, sample period {args.period_s:g} s)")
+    return 0
