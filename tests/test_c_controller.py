@@ -1,0 +1,298 @@
+"""The C99 library (``c/``) against the Python laws: the shared vectors, the closed loop with
+the C controller in the Python plant, and the FMI 2.0 FMU that ``raildamp export-fmu``
+writes, checked with FMPy.
+
+* ``make -C c test``: every vector row of every law, float64 to 1e-12 and float32 to 1e-5
+  relative (the selector state of the mixed laws too), and init's status codes;
+* regenerating the vectors from the Python laws changes nothing;
+* closed loop: the quarter model run by ``scalar_reference`` (the plain-Python RK4 loop of
+  tests/test_engine_equivalence.py) under ``sampled`` evaluation, the C controller giving
+  the held coefficient; its RMS metrics equal the engine's ``sampled`` results to 1e-12;
+* the FMU validates with FMPy, and simulating it on measured signals recorded from a
+  raildamp run reproduces the engine's coefficient sequence to 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import raildamp as rd
+from raildamp.cli import main
+from raildamp.control import get_law, list_laws, pack_parameters
+from raildamp.errors import ParameterError
+from raildamp.export import CController, build_library, controller_vector, export_fmu
+from raildamp.export.fmu import INPUTS, OUTPUT
+
+from test_engine_equivalence import scalar_reference
+
+ROOT = Path(__file__).resolve().parents[1]
+PARAMS = rd.ParameterSet().replace(fc_hz=1.7659, fcn_hz=1.7339)
+LAWS = [law.name for law in list_laws()]
+METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
+           "transmissibility", "energy_j", "share_cmin", "share_cmax")
+
+
+def _rel(a: float, b: float) -> float:
+    scale = max(abs(a), abs(b))
+    return 0.0 if scale == 0.0 else abs(a - b) / scale
+
+
+@pytest.fixture(scope="module")
+def library(tmp_path_factory) -> Path:
+    return build_library(tmp_path_factory.mktemp("c-build"))
+
+
+# -- vectors -----------------------------------------------------------------------------------
+
+def test_make_test_passes_every_vector_in_both_precisions(tmp_path):
+    done = subprocess.run(["make", "-C", str(ROOT / "c"), "test", f"BUILD={tmp_path}"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    lines = re.findall(r"^(\S+)\s+(f64|f32) rows\s+(\d+)\s+skipped\s+(\d+)\s+max rel error (\S+)"
+                       r"\s+ok$", done.stdout, re.M)
+    assert sorted({(name, prec) for name, prec, *_ in lines}) == sorted(
+        (name, prec) for name in LAWS for prec in ("f64", "f32"))
+    for name, prec, rows, skipped, worst in lines:
+        assert int(rows) > 2000 and float(worst) <= (1e-12 if prec == "f64" else 1e-5)
+        assert int(skipped) < 0.05 * int(rows)  # float32 skips only float64 borders
+    assert "status checks f64: ok" in done.stdout and "status checks f32: ok" in done.stdout
+
+
+def _rows(name: str):
+    text = (ROOT / "c" / "vectors" / f"{name}.csv").read_text()
+    return [line.split(",") for line in text.splitlines() if line.startswith("row,")]
+
+
+@pytest.mark.parametrize("name", LAWS)
+def test_vectors_cover_the_branches(name):
+    law = get_law(name)
+    rows = _rows(name)
+    cases = {r[1] for r in rows}
+    assert {"grid", "random", "vr_zero", "nonfinite", "saturation", "closed_loop"} <= cases
+    p = pack_parameters(law, PARAMS)
+    c = np.array([float(r[7]) for r in rows])
+    vr = np.array([float(r[4]) for r in rows])
+    if law.semi_active:  # outputs at both limits and (ratio laws) strictly between them
+        assert np.any(c == p[0]) and np.any(vr == 0.0)
+        assert np.any(c == p[1]) or name in ("add", "sh-add")
+        if name not in ("add", "sh-add"):
+            assert np.any((c > p[0]) & (c < p[1]))
+        assert np.all(c[vr == 0.0] <= p[1])
+    if law.region_schedules:
+        assert "border" in cases
+    if law.selector:
+        selected = {int(r[8]) for r in rows if r[1] == "sequence"}
+        assert selected == {0, 1}  # the random sequences pass through both components
+        switches = sum(a[8] != b[8] for a, b in zip(rows, rows[1:]) if a[1] == b[1] == "sequence")
+        assert switches > 100
+
+
+@pytest.mark.slow
+def test_regenerating_the_vectors_changes_nothing():
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "gen_vectors.py"), "--check"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+# -- the binding and the closed loop ------------------------------------------------------------
+
+def test_binding_equals_the_jitted_kernel_and_keeps_the_selector_state(library):
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((500, 4)) * [3e-3, 3e-2, 2e-2, 0.3]
+    for name in LAWS:
+        law = get_law(name)
+        p = pack_parameters(law, PARAMS)
+        ctrl = CController(name, PARAMS, library=library)
+        for d, vr, v, a in x:
+            assert ctrl.step(d, vr, v, a) == law.kernel(d, vr, v, a, p), name
+            if name in ("sh-dv", "new-sh-dv"):
+                assert ctrl.selected == int(law.split[1](v, a, p))
+        assert (ctrl.selected == -1) == (law.selector is None)
+
+
+def test_init_rejects_invalid_parameters_with_a_status(library):
+    import ctypes
+
+    lib = ctypes.CDLL(str(library))
+    lib.rd_controller_init.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.POINTER(ctypes.c_double)]
+    inst = ctypes.create_string_buffer(lib.rd_controller_size())
+    base = controller_vector("new-sh-dv", PARAMS)
+
+    def status(law_id, **slots):
+        v = base.copy()
+        for slot, value in slots.items():
+            v[int(slot[1:])] = value
+        return lib.rd_controller_init(inst, law_id, v.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+
+    assert status(6) == 0
+    assert status(6, s0=6e4) == 5  # cmin > cmax
+    assert status(6, s0=math.nan) == 2
+    assert status(6, s5=0.0) == 4  # selector frequency
+    assert status(6, s8=0.0) == 6 and status(6, s8=9.0) == 6  # region count
+    assert status(6, s18=0.001) == 7  # alpha thresholds not increasing
+    assert status(8, s7=1.5) == 8  # hybrid weight
+    assert status(42) == 9
+
+
+def test_binding_raises_our_error_on_a_rejected_vector(library, monkeypatch):
+    import raildamp.export.binding as binding
+
+    def bad_vector(law, params):  # a vector no ParameterSet packs: cmin > cmax
+        v = controller_vector(law, params)
+        v[0] = 2 * v[1]
+        return v
+
+    monkeypatch.setattr(binding, "controller_vector", bad_vector)
+    with pytest.raises(ParameterError, match=r"rd_controller_init returned 5 \(cmin exceeds cmax\)"):
+        CController("sh", PARAMS, library=library)
+
+
+@pytest.mark.slow
+def test_closed_loop_with_the_c_controller_equals_the_engine(library):
+    frequencies = (1.5, 6.6, 14.6)
+    duration = 10.0
+    engine = rd.simulate(LAWS, rd.SteppedSine(list(frequencies)), params=PARAMS,
+                         duration=duration, dt=1e-3, evaluation="sampled")
+    worst = 0.0
+    for i, name in enumerate(LAWS):
+        law = get_law(name)
+        ctrl = CController(law, PARAMS, library=library)
+        c_law = lambda d, vr, v1, a1h, p: ctrl.step(d, vr, v1, a1h)  # noqa: E731
+        for j, f in enumerate(frequencies):
+            ref = scalar_reference(c_law, pack_parameters(law, PARAMS), f, duration_s=duration,
+                                   evaluation="sampled", vehicle=PARAMS.vehicle)
+            for key in METRICS:
+                rel = _rel(ref[key], float(getattr(engine, key)[i, j]))
+                assert rel <= 1e-12, (name, f, key, ref[key], getattr(engine, key)[i, j])
+                worst = max(worst, rel)
+    print(f"closed loop: worst relative difference {worst:.3g} over {len(LAWS)} laws x 3 "
+          f"frequencies x {duration:g} s")
+
+
+# -- the FMU ----------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def fmu_file(tmp_path_factory) -> Path:
+    return export_fmu("new-sh-dv", PARAMS, tmp_path_factory.mktemp("fmu") / "new-sh-dv.fmu")
+
+
+def test_fmu_layout_and_fmpy_validate(fmu_file):
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(fmu_file)) == []
+    done = subprocess.run([str(Path(sys.executable).parent / "fmpy"), "validate", str(fmu_file)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0 and "No problems found" in done.stdout
+    names = zipfile.ZipFile(fmu_file).namelist()
+    assert "binaries/linux64/raildamp_new_sh_dv.so" in names
+    assert {"sources/raildamp.c", "sources/raildamp.h", "sources/raildamp_fmu.c",
+            "sources/fmi2Functions.h", "sources/LICENSE_FMI2_HEADERS.txt"} <= set(names)
+    md = read_model_description(str(fmu_file))
+    variables = {v.name: v for v in md.modelVariables}
+    assert [v.name for v in md.modelVariables if v.causality == "input"] == [n for n, *_ in INPUTS]
+    assert variables[OUTPUT[0]].causality == "output" and variables[OUTPUT[0]].unit == "N.s/m"
+    # the law's own parameters with units and values: 4 alpha, 5 beta regions
+    assert variables["csky"].unit == "N.s/m" and float(variables["csky"].start) == 50000.0
+    assert variables["fcn_hz"].unit == "Hz" and float(variables["fcn_hz"].start) == 1.7339
+    assert variables["alpha_threshold_3"].unit == "m/s" and "alpha_4" in variables
+    assert "beta_5" in variables and "beta_6" not in variables and "cgnd" not in variables
+
+
+def _recorded_run(name: str, frequency_hz: float, duration_s: float):
+    """Measured signals at each step's start (the engine's history of the previous step's
+    end) and the coefficient the engine held over each step."""
+    r = rd.simulate(name, rd.SteppedSine([frequency_hz]), params=PARAMS, duration=duration_s,
+                    dt=1e-3, evaluation="sampled", history_every=1)
+    h = r.history_of(name, 0)
+    n = len(h["time_s"])
+    signals = np.zeros((n, 4))  # row k: the start of step k (row 0: the initial rest)
+    signals[1:, 0] = (h["y1_m"] - h["y2_m"])[:-1]
+    signals[1:, 1] = (h["v1_m_s"] - h["v2_m_s"])[:-1]
+    signals[1:, 2] = h["v1_m_s"][:-1]
+    signals[1:, 3] = h["a1_m_s2"][:-1]
+    return signals, h["c_n_s_m"]
+
+
+@pytest.mark.parametrize("frequency_hz", [1.5, 6.6])
+def test_fmu_reproduces_the_engine_coefficients_from_an_input_csv(fmu_file, tmp_path, frequency_hz):
+    from fmpy import simulate_fmu
+    from fmpy.util import read_csv
+
+    dt, duration = 1e-3, 2.0
+    signals, c_engine = _recorded_run("new-sh-dv", frequency_hz, duration)
+    n = len(c_engine)
+    csv = tmp_path / "measured.csv"
+    lines = ["time," + ",".join(name for name, *_ in INPUTS)]
+    lines += [f"{k * dt!r}," + ",".join(repr(float(x)) for x in signals[k]) for k in range(n)]
+    csv.write_text("\n".join(lines) + "\n")
+    result = simulate_fmu(str(fmu_file), start_time=0.0, stop_time=n * dt, step_size=dt,
+                          output_interval=dt, input=read_csv(str(csv)), output=[OUTPUT[0]])
+    c_fmu = result[OUTPUT[0]]
+    assert len(c_fmu) == n + 1
+    # the output read after doStep(t_k) is the coefficient held over [t_k, t_k + dt)
+    worst = max(_rel(a, b) for a, b in zip(c_fmu[1:], c_engine))
+    assert worst <= 1e-12
+    # the run exercises the law: both limits and values between them
+    assert {3333.0, 50000.0} <= set(c_engine) and len(set(c_engine)) > 3
+
+
+def test_fmu_sample_period_holds_the_coefficient(tmp_path):
+    from fmpy import simulate_fmu
+
+    fmu = export_fmu("sh", PARAMS, tmp_path / "sh.fmu", period_s=4e-3)
+    t = np.arange(40) * 1e-3
+    signal = np.zeros(40, dtype=[("time", float), ("relative_displacement", float),
+                                 ("relative_velocity", float), ("body_velocity", float),
+                                 ("body_acceleration", float)])
+    signal["time"] = t
+    signal["relative_velocity"] = 0.01 + 0.001 * np.arange(40)
+    signal["body_velocity"] = 0.005
+    result = simulate_fmu(str(fmu), stop_time=0.03, step_size=1e-3, output_interval=1e-3,
+                          input=signal, output=["damping_coefficient"])
+    c = result["damping_coefficient"][1:]
+    p = pack_parameters(get_law("sh"), PARAMS)
+    vr = signal["relative_velocity"]
+    expected = [get_law("sh").kernel(0.0, vr[4 * (k // 4)], 0.005, 0.0, p) for k in range(30)]
+    assert list(c) == expected and len(set(expected)) > 3
+
+
+# -- export-fmu on the command line ---------------------------------------------------------
+
+def test_export_fmu_cli_writes_a_valid_fmu(tmp_path, capsys):
+    from fmpy.validation import validate_fmu
+
+    out = tmp_path / "sh-add.fmu"
+    assert main(["export-fmu", "--law", "sh-add", "--fsa", "2.5", "--period-s", "0.002",
+                 "--out", str(out)]) == 0
+    assert "fsa_hz=2.5 (given)" in capsys.readouterr().out
+    assert validate_fmu(str(out)) == []
+
+
+@pytest.mark.parametrize("argv,env,message", [
+    (["--law", "nope"], {}, "unknown law 'nope'"),
+    (["--law", "sh", "--cmin", "60000"], {}, "cmin must not exceed cmax"),
+    (["--law", "new-sh", "--alpha", "1,2", "--alpha-thresholds", "0.1,0.2"], {},
+     "alpha_thresholds_m_s must have one value fewer"),
+    (["--law", "sh"], {"CC": "/nonexistent/raildamp-cc"},
+     "no C compiler: looked for '/nonexistent/raildamp-cc'"),
+    (["--law", "sh"], {"PATH": "/nonexistent", "CC": ""}, "no C compiler: looked for 'cc'"),
+])
+def test_export_fmu_refuses_with_one_line_and_no_file(tmp_path, argv, env, message):
+    out = tmp_path / "law.fmu"
+    full_env = {**os.environ, **env}
+    done = subprocess.run([sys.executable, "-m", "raildamp", "export-fmu", *argv, "--out", str(out)],
+                          capture_output=True, text=True, env=full_env)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and done.stderr.startswith("raildamp export-fmu: error: ")
+    assert message in done.stderr
+    assert list(tmp_path.iterdir()) == []
