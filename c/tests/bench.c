@@ -1,5 +1,6 @@
 /* C step time per law: each vector row (the float32 build: each f32 row) stepped REPEAT
- * times through rd_controller_step, the mean per step taken as that row's time; reported
+ * times through rd_controller_step, in BATCHES batches; the row's time is the median over
+ * its batches of the mean per step (robust to the preemption of a shared machine); reported
  * as the median and the maximum over the rows, in ns. Usage: bench c/vectors/LAW.csv ... */
 #define _POSIX_C_SOURCE 199309L
 #include "raildamp.h"
@@ -7,7 +8,8 @@
 
 #include <time.h>
 
-#define REPEAT 2000
+#define REPEAT 250
+#define BATCHES 9
 #define MAX_ROWS 20000
 
 #ifdef RD_FLOAT32
@@ -35,7 +37,8 @@ int main(int argc, char **argv)
 {
     static char line[RD_LINE_MAX];
     int f;
-    double worst_median = 0.0;
+    double worst_median = 0.0, worst_max = 0.0;
+    char worst_median_law[64] = "", worst_max_law[64] = "";
     printf("law        prec  rows   median_ns  max_ns\n");
     for (f = 1; f < argc; ++f) {
         FILE *fh = fopen(argv[f], "r");
@@ -53,7 +56,8 @@ int main(int argc, char **argv)
             if (kind == 2) {
                 rd_measurement m;
                 rd_real c = 0;
-                double t0;
+                double t0, batch[BATCHES];
+                int b;
 #ifdef RD_FLOAT32
                 if (!row.f32) continue;
 #endif
@@ -61,20 +65,32 @@ int main(int argc, char **argv)
                 m.relative_velocity = (rd_real)row.vr;
                 m.body_velocity = (rd_real)row.v;
                 m.body_acceleration = (rd_real)row.a;
-                t0 = now_ns();
-                for (k = 0; k < REPEAT; ++k) {
-                    rd_controller_step(&ctrl, &m, &c);
-                    sink = c;
+                for (b = 0; b < BATCHES; ++b) {
+                    t0 = now_ns();
+                    for (k = 0; k < REPEAT; ++k) {
+                        rd_controller_step(&ctrl, &m, &c);
+                        sink = c;
+                    }
+                    batch[b] = (now_ns() - t0) / REPEAT;
                 }
-                times[n++] = (now_ns() - t0) / REPEAT;
+                qsort(batch, BATCHES, sizeof batch[0], compare);
+                times[n++] = batch[BATCHES / 2];
             }
         }
         fclose(fh);
         (void)sink;
         qsort(times, (size_t)n, sizeof times[0], compare);
         printf("%-10s %s  %5d  %9.1f  %7.1f\n", name, RD_PRECISION, n, times[n / 2], times[n - 1]);
-        if (times[n / 2] > worst_median) worst_median = times[n / 2];
+        if (times[n / 2] > worst_median) {
+            worst_median = times[n / 2];
+            strcpy(worst_median_law, name);
+        }
+        if (times[n - 1] > worst_max) {
+            worst_max = times[n - 1];
+            strcpy(worst_max_law, name);
+        }
     }
-    printf("worst median %s: %.1f ns (target < 50 ns)\n", RD_PRECISION, worst_median);
+    printf("worst case %s: median %.1f ns (%s; target < 50 ns), max %.1f ns (%s)\n", RD_PRECISION,
+           worst_median, worst_median_law, worst_max, worst_max_law);
     return 0;
 }
