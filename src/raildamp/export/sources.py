@@ -29,7 +29,7 @@ class CompileError(RaildampError, RuntimeError):
 def c_source_dir() -> Path:
     """The C library's folder (``c/`` of the source tree: ``include/``, ``src/``, ``fmi/``)."""
     here = Path(__file__).resolve()
-    for candidate in (here.parent / "_c", here.parents[3] / "c"):
+    for candidate in (here.parents[1] / "_c", here.parents[3] / "c"):
         if (candidate / "include" / "raildamp.h").is_file():
             return candidate
     raise RaildampError(f"the C sources of raildamp are missing (looked in {here.parents[3] / 'c'})")
