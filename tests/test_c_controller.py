@@ -223,27 +223,41 @@ def _recorded_run(name: str, frequency_hz: float, duration_s: float):
     return signals, h["c_n_s_m"]
 
 
-@pytest.mark.parametrize("frequency_hz", [1.5, 6.6])
-def test_fmu_reproduces_the_engine_coefficients_from_an_input_csv(fmu_file, tmp_path, frequency_hz):
+def _simulate_on_recorded_signals(fmu: Path, name: str, frequency_hz: float, folder: Path):
+    """The FMU's coefficients on an input CSV of a raildamp run's measured signals, and the
+    engine's own coefficient sequence."""
     from fmpy import simulate_fmu
     from fmpy.util import read_csv
 
     dt, duration = 1e-3, 2.0
-    signals, c_engine = _recorded_run("new-sh-dv", frequency_hz, duration)
+    signals, c_engine = _recorded_run(name, frequency_hz, duration)
     n = len(c_engine)
-    csv = tmp_path / "measured.csv"
-    lines = ["time," + ",".join(name for name, *_ in INPUTS)]
+    csv = folder / "measured.csv"
+    lines = ["time," + ",".join(field for field, *_ in INPUTS)]
     lines += [f"{k * dt!r}," + ",".join(repr(float(x)) for x in signals[k]) for k in range(n)]
     csv.write_text("\n".join(lines) + "\n")
-    result = simulate_fmu(str(fmu_file), start_time=0.0, stop_time=n * dt, step_size=dt,
+    result = simulate_fmu(str(fmu), start_time=0.0, stop_time=n * dt, step_size=dt,
                           output_interval=dt, input=read_csv(str(csv)), output=[OUTPUT[0]])
     c_fmu = result[OUTPUT[0]]
     assert len(c_fmu) == n + 1
     # the output read after doStep(t_k) is the coefficient held over [t_k, t_k + dt)
-    worst = max(_rel(a, b) for a, b in zip(c_fmu[1:], c_engine))
-    assert worst <= 1e-12
+    return c_fmu[1:], c_engine
+
+
+def test_fmu_reproduces_the_engine_coefficients_from_an_input_csv(fmu_file, tmp_path):
+    c_fmu, c_engine = _simulate_on_recorded_signals(fmu_file, "new-sh-dv", 1.5, tmp_path)
+    assert max(_rel(a, b) for a, b in zip(c_fmu, c_engine)) <= 1e-12
     # the run exercises the law: both limits and values between them
     assert {3333.0, 50000.0} <= set(c_engine) and len(set(c_engine)) > 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", LAWS)
+def test_every_law_as_fmu_reproduces_the_engine(name, tmp_path):
+    fmu = export_fmu(name, PARAMS, tmp_path / f"{name}.fmu")
+    c_fmu, c_engine = _simulate_on_recorded_signals(fmu, name, 6.6, tmp_path)
+    assert max(_rel(a, b) for a, b in zip(c_fmu, c_engine)) <= 1e-12
+    assert len(set(c_engine)) >= (1 if name == "passive" else 2)
 
 
 def test_fmu_sample_period_holds_the_coefficient(tmp_path):
@@ -278,9 +292,24 @@ def test_export_fmu_cli_writes_a_valid_fmu(tmp_path, capsys):
     assert validate_fmu(str(out)) == []
 
 
+def test_export_fmu_reads_params_toml(tmp_path):
+    from fmpy import read_model_description
+
+    toml = tmp_path / "p.toml"
+    toml.write_text("[damper]\ncmax = 40000.0\n[control]\nfc_hz = 2.25\n")
+    out = tmp_path / "sh-dv.fmu"
+    assert main(["export-fmu", "--law", "sh-dv", "--params", str(toml), "--out", str(out)]) == 0
+    start = {v.name: float(v.start) for v in read_model_description(str(out)).modelVariables
+             if v.causality == "parameter"}
+    assert start == {"sample_period": 1e-3, "cmin": 3333.0, "cmax": 40000.0, "csky": 50000.0,
+                     "secondary_stiffness": 9.0e5, "fc_hz": 2.25}
+
+
 @pytest.mark.parametrize("argv,env,message", [
     (["--law", "nope"], {}, "unknown law 'nope'"),
     (["--law", "sh", "--cmin", "60000"], {}, "cmin must not exceed cmax"),
+    (["--law", "sh", "--params", "/nonexistent/p.toml"], {}, "p.toml"),
+    (["--law", "sh", "--period-s", "0"], {}, "--period-s"),
     (["--law", "new-sh", "--alpha", "1,2", "--alpha-thresholds", "0.1,0.2"], {},
      "alpha_thresholds_m_s must have one value fewer"),
     (["--law", "sh"], {"CC": "/nonexistent/raildamp-cc"},
