@@ -4,7 +4,8 @@
  * `raildamp export-fmu` generates fmu_config.h (law id, GUID, default parameter vector,
  * sample period) and compiles this file with src/raildamp.c into binaries/linux64/.
  * Build for another platform from the FMU's sources/ folder:
- *     cc -std=c99 -O2 -shared -fPIC -I. raildamp_fmu.c raildamp.c -o <modelIdentifier>.so -lm
+ *     cc -std=c99 -O2 -ffp-contract=off -shared -fPIC -I. raildamp_fmu.c raildamp.c \
+ *        -o <modelIdentifier>.so -lm
  *
  * Value references: 0..3 the inputs (relative displacement [m], relative velocity [m/s],
  * body velocity [m/s], body acceleration [m/s^2]); 4 the output, the damping coefficient

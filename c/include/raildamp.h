@@ -15,6 +15,9 @@
  * 1e-12 (c/vectors/ holds the shared test vectors, `make -C c test` checks them).
  *
  * Precision: rd_real is double, or float when compiled with -DRD_FLOAT32.
+ * Build with -ffp-contract=off (gcc's default under -std=c99, not under -std=gnu99): a
+ * product fused into an FMA rounds differently from the Python law, and the mixed laws'
+ * selector border vectors then fail (seen with -O3 -march=native -ffp-contract=fast).
  *
  * Units (SI throughout):
  *   relative displacement d = y1 - y2 [m]  (carbody minus bogie, lateral)
