@@ -96,6 +96,17 @@ def test_vectors_cover_the_branches(name):
         assert switches > 100
 
 
+def test_bench_c_library_reports_every_law_in_both_precisions(capfd):
+    # the timing itself is not asserted (a shared machine); `make -C c bench` prints the same
+    assert main(["bench", "--c-library"]) == 0
+    out = capfd.readouterr().out
+    rows = re.findall(r"^(\S+)\s+(f64|f32)\s+\d+\s+([\d.]+)\s+([\d.]+)$", out, re.M)
+    assert sorted((name, prec) for name, prec, *_ in rows) == sorted(
+        (name, prec) for name in LAWS for prec in ("f64", "f32"))
+    assert all(float(median) <= float(worst) for *_, median, worst in rows)
+    assert re.search(r"worst case f64: median [\d.]+ ns \(\S+; target < 50 ns\), max", out)
+
+
 @pytest.mark.slow
 def test_regenerating_the_vectors_changes_nothing():
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "gen_vectors.py"), "--check"],

@@ -35,6 +35,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--no-cold", action="store_true",
                    help="skip the first run with an empty compile cache")
     p.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    p.add_argument("--c-library", action="store_true",
+                   help="instead: the C library's step time per law [ns], median and max over "
+                        "c/vectors/, float64 and float32 (what `make -C c bench` prints; "
+                        "built with $CC, default cc)")
     p.set_defaults(run=run)
 
 
@@ -65,7 +69,31 @@ def load_runner():
 def run(args: argparse.Namespace) -> int:
     if args.repeats is not None and args.repeats < 1:
         raise ConfigError(f"--repeats must be a positive whole number, got {args.repeats}")
+    if args.c_library:
+        return _c_library_bench()
     runner = load_runner()
     runner.run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
                json_path=args.json)
+    return 0
+
+
+def _c_library_bench() -> int:
+    import subprocess
+    import tempfile
+
+    from ..export.sources import c_source_dir, compile_c
+
+    c = c_source_dir()
+    vectors = sorted((c / "vectors").glob("*.csv"))
+    if not vectors or not (c / "tests" / "bench.c").is_file():
+        raise ConfigError(f"c/vectors/ and c/tests/ not found in {c}; 'raildamp bench "
+                          f"--c-library' needs a source checkout of raildamp")
+    with tempfile.TemporaryDirectory(prefix="raildamp-cbench-") as tmp:
+        for float32 in (False, True):
+            exe = compile_c([c / "tests" / "bench.c", c / "src" / "raildamp.c"],
+                            Path(tmp) / f"bench_{'f32' if float32 else 'f64'}", shared=False,
+                            float32=float32, include_dirs=[c / "tests"])
+            sys.stdout.flush()
+            if subprocess.run([str(exe), *map(str, vectors)]).returncode != 0:
+                raise ConfigError(f"{exe.name} failed on {c / 'vectors'}")
     return 0
