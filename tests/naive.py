@@ -15,7 +15,7 @@ with the wheel/rail input ``yw(t) = A*sin(2*pi*f*t)``. The state is
 the classical fixed-step fourth-order Runge-Kutta method. The dissipated damper
 energy ``E' = c*vr**2`` [J] is integrated as a fifth RK4 state.
 
-Control-law evaluation (spec section 3):
+Control-law evaluation (docs/readings.md):
 
 ``"stage"``
     The law is evaluated at each of the four RK4 stages from that stage's
@@ -56,7 +56,7 @@ __all__ = [
     "passive_closed_form_transmissibility",
 ]
 
-#: Default parameters (paper Table 1 and the readings fixed in spec section 3).
+#: Default parameters (paper Table 1 and the readings of docs/readings.md).
 #: Masses in kg, stiffnesses in N/m, damping coefficients in N*s/m,
 #: velocity thresholds in m/s, gains dimensionless.
 DEFAULT_PARAMS: dict[str, Any] = {

@@ -299,7 +299,8 @@ def test_export_fmu_cli_writes_a_valid_fmu(tmp_path, capsys):
     out = tmp_path / "sh-add.fmu"
     assert main(["export-fmu", "--law", "sh-add", "--fsa", "2.5", "--period-s", "0.002",
                  "--out", str(out)]) == 0
-    assert "fsa_hz=2.5 (given)" in capsys.readouterr().out
+    printed = capsys.readouterr()
+    assert "fsa = 2.5000 Hz (given)" in printed.err and "wrote" in printed.out
     assert validate_fmu(str(out)) == []
 
 

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from raildamp.cli import main
+from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
 COLUMNS = ["law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
            "rms_acceleration_m_s2", "transmissibility"]
@@ -41,15 +42,19 @@ def test_sweep_all_reports_the_computed_crossovers(tmp_path, capsys):
     laws = [r["law"] for r in doc["rows"]]
     assert sorted(set(laws)) == sorted(["passive", "sh", "dv", "sh-dv", "new-sh", "new-dv",
                                         "new-sh-dv"])
-    cross = {c["parameter"]: c["frequency_hz"] for c in doc["crossovers"]}
-    assert 1.55 < cross["fc_hz"] < 2.0 and 1.55 < cross["fcn_hz"] < 2.0
-    assert "fc = " in err and "fcn = " in err
+    # the paper's parameters: the cached crossovers of the paper's protocol, not this grid's
+    sel = doc["selector_frequencies"]
+    assert sel["fc_hz"]["value_hz"] == PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"]
+    assert sel["fcn_hz"]["value_hz"] == PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"]
+    assert sel["fc_hz"]["source"] == sel["fcn_hz"]["source"] == "cached"
+    assert sel["fc_hz"]["components"] == ["sh", "dv"] and sel["fc_hz"]["protocol"]["count"] == 200
+    assert "fc = 1.7659 Hz (cached" in err and "fcn = 1.7339 Hz (cached" in err
 
 
 def test_given_fc_is_used_not_computed(capsys):
     code, out, err = run_cli(capsys, "sweep", "--law", "sh-dv", "--fc", "1.74", "--freqs", "2",
                              "--duration", "2")
-    assert code == 0 and "crossover" not in err
+    assert code == 0 and "crossover" not in err and "fc = 1.7400 Hz (given)" in err
     assert out.splitlines()[0].split(",")[:6] == COLUMNS
 
 
@@ -115,3 +120,26 @@ def test_info_prints_frequencies_and_modes(capsys):
     code, out, _ = run_cli(capsys, "info")
     assert code == 0
     assert "1.5650 Hz" in out and "14.1641 Hz" in out and "1.5215 Hz" in out and "14.5693 Hz" in out
+
+
+def test_sweep_help_states_the_law_default_and_counts_are_singular(capsys):
+    assert main(["sweep", "--help"]) == 0
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "(default: all, the seven paper laws)" in help_text
+    assert "docs/outputs.md" in help_text and "spec §" not in help_text
+    code, out, err = run_cli(capsys, "sweep", "--law", "passive", "--freqs", "1.5",
+                             "--duration", "1")
+    assert code == 0 and "1 law × 1 frequency × 1 s" in err
+    assert "transmissibility_displacement_per_s2" in out.splitlines()[0]
+
+
+def test_help_texts_cite_nothing_outside_the_repo(capsys):
+    from raildamp.cli import _subcommand_modules
+
+    for name in _subcommand_modules():
+        assert main([name, "--help"]) == 0
+        text = capsys.readouterr().out
+        for absent in ("spec §", "peers §", "domain.md", "vehicle.md"):
+            assert absent not in text, name
+    assert main(["track", "--list"]) == 0
+    assert "domain.md" not in capsys.readouterr().out

@@ -36,7 +36,7 @@ def test_rk4_converges_with_order_four(frequency_hz):
         every = int(round(4e-3 / dt))
         r = rd.simulate("passive", rd.SteppedSine([frequency_hz]), duration=1.0, dt=dt,
                         history_every=every)
-        return r.history[0, 0][:, [1, 4]]
+        return np.stack([r.history_signal("y1_m")[0, 0], r.history_signal("y2_m")[0, 0]], axis=1)
 
     ref = run(6.25e-5)
     dts = [4e-3, 2e-3, 1e-3, 5e-4]
@@ -92,18 +92,34 @@ def test_user_law_equals_the_builtin_law_it_copies():
     assert mine.laws == ("my-sh",)
 
 
+def test_an_undecorated_user_law_is_refused_up_front():
+    def plain(d, vr, v_body, a_body, p):
+        return p[0]
+
+    import numba
+
+    if numba.config.DISABLE_JIT:
+        pytest.skip("without the JIT every function is accepted")
+    with pytest.raises(ParameterError, match=r"UserLaw 'mine': the law must be a "
+                       r"@numba\.njit function .*got the plain Python function 'plain'"):
+        rd.UserLaw("mine", plain)
+    with pytest.raises(ParameterError, match="must be a @numba.njit function"):
+        rd.UserLaw("mine", 3.0)
+    assert rd.UserLaw("ok", numba.njit(plain)).name == "ok"
+
+
 def test_user_law_example_runs_and_is_clipped():
     example = _load_example("user_law")
     r = rd.simulate(example.SOFT_SKYHOOK, rd.SteppedSine([1.5, 14.6]), duration=3.0,
                     history_every=1)
-    c = r.history[..., 7]
+    c = r.history_signal("c_n_s_m")
     assert c.min() >= 3333.0 and c.max() <= 5e4
     assert np.all(r.energy_j > 0)
 
 
 def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
-    # spec §6 / peers §5.2: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089 between
-    # 0.062 at 6.4 Hz and 0.056 at 6.8 Hz); it stays at dt/2, so it is not numerical.
+    # docs/readings.md, Known sensitivities: DV has a subharmonic peak at 6.55–6.6 Hz (H 0.089
+    # between 0.062 at 6.4 Hz and 0.056 at 6.8 Hz); it stays at dt/2, so it is not numerical.
     freqs = [6.3, 6.6, 6.9]
     h = {dt: rd.simulate("dv", rd.SteppedSine(freqs), duration=100.0, dt=dt).transmissibility[0]
          for dt in (1e-3, 5e-4)}
@@ -114,7 +130,8 @@ def test_dv_peak_near_6_6_hz_is_physical_and_survives_halved_dt():
     assert passive[1] < passive[0]  # no such peak in the linear system
 
 
-# peers.md §5.2 (independent check simulation, same readings; α2 = 2 there, 3 here)
+# regression values from an independent simulation of the same model and readings (fc = fcn
+# = 1.74 Hz, α2 = 2 there, 3 here); raildamp must match them within 1 % (new SH 3 %)
 REGRESSION = {  # law: (H(6.6 Hz), H(14.6 Hz), RMS ẏ1 @ 14.6 Hz [m/s], RMS ÿ1 @ 14.6 Hz)
     "passive": (0.0960, 0.220, 0.0713, 6.54),
     "sh": (0.0712, 0.595, 0.1929, 17.70),
@@ -154,13 +171,13 @@ def test_energy_is_dissipated_and_coefficients_stay_in_range(paper_params):
     r = rd.simulate(ALL, rd.SteppedSine([0.8, 1.5, 14.6]), params=paper_params, duration=4.0,
                     history_every=1)
     assert np.all(r.energy_j > 0)
-    c = r.history[..., 7]
+    c = r.history_signal("c_n_s_m")
     semi = [i for i, l in enumerate(r.laws) if l != "passive"]
     assert c[semi].min() >= 3333.0 and c[semi].max() <= 5e4
-    t = r.history[0, 0, :, 0]
+    t = r.history_signal("time_s")[0, 0]
     np.testing.assert_allclose(t, 1e-3 * np.arange(1, t.size + 1), rtol=1e-12)
     # energy integrated by RK4 equals the trapezoidal integral of c·vr² from the histories
-    vr = r.history[..., 2] - r.history[..., 5]
+    vr = r.history_signal("v1_m_s") - r.history_signal("v2_m_s")
     power = c * vr**2
     approx = np.trapezoid(power, dx=1e-3, axis=-1) + 0.5e-3 * power[..., 0]
     # the trapezoid rule is only a cross-check (2 %) where c is continuous in time
@@ -171,7 +188,7 @@ def test_energy_is_dissipated_and_coefficients_stay_in_range(paper_params):
 def test_sampled_evaluation_holds_the_coefficient(paper_params):
     r = rd.simulate("sh", rd.SteppedSine([1.5]), params=paper_params, duration=1.0,
                     evaluation="sampled", controller_period=5e-3, history_every=1)
-    c = r.history[0, 0, :, 7]
+    c = r.history_signal("c_n_s_m")[0, 0]
     # held over each 5-step period: the coefficient of sample k (after step k + 1) changes
     # only when step k + 1 starts a new period, i.e. at k = 5, 10, ...
     changes = np.flatnonzero(np.diff(c)) + 1
@@ -181,7 +198,7 @@ def test_sampled_evaluation_holds_the_coefficient(paper_params):
 def test_settle_and_window():
     whole = rd.simulate("passive", rd.SteppedSine([0.1]), duration=100.0)
     steady = rd.simulate("passive", rd.SteppedSine([0.1]), duration=100.0, settle=80.0)
-    # spec §6: the start-up transient lifts H at 0.1 Hz to ~1.5 over the whole window
+    # docs/readings.md: the start-up transient lifts H at 0.1 Hz to ~1.5 over the whole window
     assert 1.4 < whole.transmissibility[0, 0] < 1.65
     assert steady.transmissibility[0, 0] == pytest.approx(1.004, abs=0.01)
     assert steady.raw[0, 0, 14] == 20000  # samples after 80 s

@@ -1,6 +1,6 @@
 """Ride study on a random track: ``raildamp track``, ``raildamp ride``, random-input H1.
 
-Reference values: domain.md §1-2 and §6; conventions: docs/ride-comfort.md.
+Reference values and conventions: docs/ride-comfort.md.
 """
 
 from __future__ import annotations
@@ -24,9 +24,8 @@ from raildamp.metrics.comfort import en12299_lateral, sperling_wz, weighted_rms
 from raildamp.models import QuarterLateralModel
 from raildamp.parameters import ParameterSet
 from raildamp.studies import ride as ride_mod
-from raildamp.studies.ride import (PAPER_SELECTOR_FREQUENCIES_HZ, RIDE_COLUMNS,
-                                   random_input_transmissibility, resolve_selector_frequencies,
-                                   run_ride)
+from raildamp.studies.ride import RIDE_COLUMNS, random_input_transmissibility, run_ride
+from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
 FIRST_COLUMNS = ["law", "speed_kmh", "rms_acceleration_m_s2", "wd_rms_m_s2", "sperling_wz",
                  "en12299_lateral"]
@@ -85,7 +84,7 @@ def test_track_cli_stdout_equals_file_and_is_seeded(tmp_path, capsys):
 
 def test_track_cli_other_component_and_list(capsys):
     code, out, _ = _cli(["track", "--spectrum", "china-hsr", "--component", "vertical",
-                         "--length", 100, "--seed", 1, "--method", "ifft"], capsys)
+                         "--length", 150, "--seed", 1, "--method", "ifft"], capsys)
     assert code == 0 and out.splitlines()[0] == "position_m,vertical_m"
     code, out, _ = _cli(["track", "--list"], capsys)
     assert code == 0
@@ -156,6 +155,21 @@ def test_ride_cli_measured_csv_track(tmp_path, capsys):
     assert code == 0, err
     assert len(_rows(out)) == 1
     assert "measured" in err
+    assert "seed" not in err  # a measured profile has none
+    assert "1 law × 1 speed × 20 s" in err
+
+
+def test_ride_stderr_names_passive_once_and_seeds_are_32_bit(tmp_path, capsys):
+    code, _, err = _cli(["ride", "--law", "passive,new-sh-dv", "--speed-kmh", "160,200",
+                         "--duration", 12, "--settle", 2, "--out", tmp_path / "r.csv"], capsys)
+    assert code == 0, err
+    winners = [line for line in err.splitlines() if ": best " in line]
+    assert len(winners) == 8  # 4 indices × 2 speeds
+    for line in winners:
+        assert line.count("below passive") <= 1, line
+    seed = int(err.split("seed ")[1].split(",")[0])  # drawn from fresh entropy
+    assert 0 <= seed < 2**32
+    assert "2 laws × 2 speeds × 12 s" in err
 
 
 # Each bad input: one line on stderr, exit 2, nothing written.
@@ -169,6 +183,8 @@ BAD = [
     (["track", "--spectrum", "german-low", "--plot"], "needs --out"),
     (["track", "--spectrum", "german-low", "--out", "x.txt"], "must end in .csv"),
     (["track"], "--spectrum NAME is required"),
+    (["track", "--spectrum", "german-low", "--length", 10],
+     "--length 10 m is shorter than the longest wavelength (--wavelength-max 120 m)"),
     (["ride", "--track", "german-lo"], "did you mean 'german-low'"),
     (["ride", "--speed-kmh", "160,0"], "must be > 0"),
     (["ride", "--speed-kmh", "-160"], "must be > 0"),
@@ -343,38 +359,6 @@ def test_given_profile_too_short_or_with_seed_refused():
         run_ride(["passive"], 10.0, track=tr, duration=10.0, settle=2.0, seed=1)
 
 
-# -------------------------------------------------------------- selector frequencies
-
-
-def test_cached_selector_frequencies_equal_a_fresh_sweep():
-    from raildamp.studies import run_sweep
-
-    sweep = run_sweep(["sh-dv", "new-sh-dv"], np.linspace(0.1, 20, 200), duration=100)
-    assert sweep.params.control.fc_hz == pytest.approx(
-        PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"], rel=1e-9)
-    assert sweep.params.control.fcn_hz == pytest.approx(
-        PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"], rel=1e-9)
-
-
-def test_selector_frequencies_given_cached_or_computed(monkeypatch):
-    params, info = resolve_selector_frequencies(["sh-dv", "passive"], ParameterSet())
-    assert info == {"fc_hz": {"value_hz": PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"],
-                              "source": "cached"}}
-    assert params.control.fcn_hz is None
-    given = ParameterSet().replace(fc_hz=2.0)
-    params, info = resolve_selector_frequencies(["sh-dv", "new-sh-dv"], given)
-    assert params.control.fc_hz == 2.0 and info["fc_hz"]["source"] == "given"
-    assert info["fcn_hz"]["source"] == "cached"
-    # another vehicle: computed by a sweep (coarse grid here, to stay fast)
-    monkeypatch.setitem(ride_mod._SELECTOR_SWEEP, "frequency_hz", (0.5, 6.0, 56))
-    monkeypatch.setitem(ride_mod._SELECTOR_SWEEP, "duration", 30.0)
-    heavy = ParameterSet().replace(carbody_mass=12000.0)
-    params, info = resolve_selector_frequencies(["new-sh-dv"], heavy)
-    assert info["fcn_hz"]["source"] == "crossover"
-    assert 1.0 < params.control.fcn_hz < 3.0
-    assert params.control.fcn_hz != PAPER_SELECTOR_FREQUENCIES_HZ["fcn_hz"]
-
-
 # ------------------------------------------------------------------ random-input H1
 
 
@@ -457,3 +441,14 @@ def test_track_covers_the_ride():
     r = run_ride(["passive"], [90.0], duration=10.0, settle=2.0, seed=1)
     assert r.track.length_m >= 90.0 / 3.6 * 10.0
     assert math.isclose(r.settings["dt_s"], 1e-3)
+
+
+def test_ride_warns_when_the_ride_is_shorter_than_the_longest_wavelength(capsys):
+    code, _, err = _cli(["ride", "--law", "passive", "--speed-kmh", "40", "--duration", 8,
+                         "--settle", 2, "--seed", 1], capsys)
+    assert code == 0, err
+    assert ("warning: at 40 km/h the 8 s ride covers 88.89 m, less than the longest "
+            "wavelength 120 m") in err
+    code, _, err = _cli(["ride", "--law", "passive", "--speed-kmh", "200", "--duration", 8,
+                         "--settle", 2, "--seed", 1], capsys)
+    assert code == 0 and "warning" not in err

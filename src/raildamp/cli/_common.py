@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from ..errors import ConfigError, ParameterError
 from ..parameters import ParameterSet, load_parameters
+from ._progress import progress_bar
 
-__all__ = ["number", "positive_number", "number_list", "positive_int", "add_parameter_options",
-           "add_frequency_options", "frequencies", "add_law_option", "add_dask_options",
-           "resolve_parameters", "progress_bar", "add_simulation_options", "simulation_kwargs",
-           "add_model_options", "resolve_model"]
+__all__ = ["plural", "number", "positive_number", "number_list", "positive_int",
+           "add_parameter_options", "add_frequency_options", "frequencies", "add_law_option",
+           "add_dask_options", "resolve_parameters", "progress_bar", "add_simulation_options",
+           "simulation_kwargs", "add_model_options", "resolve_model"]
+
+
+def plural(count: int, word: str, many: str | None = None) -> str:
+    """``"1 speed"``, ``"3 speeds"`` (``many`` for irregular plurals, e.g. ``"frequencies"``)."""
+    return f"{count} {word if count == 1 else (many or word + 's')}"
 
 
 def number(text: str) -> float:
@@ -58,9 +63,11 @@ _LAW_OPTIONS = (
     ("--beta", "beta", number_list, "new DV coefficients, one per region (default 1,1.25,1.5,1.75,2)"),
     ("--beta-thresholds", "beta_thresholds_m_s", number_list,
      "new DV carbody-speed thresholds [m/s] (default 0.0075,0.025,0.05,0.1)"),
-    ("--fc", "fc_hz", positive_number, "SH–DV selector frequency [Hz] (default: SH/DV crossover)"),
+    ("--fc", "fc_hz", positive_number,
+     "SH–DV selector frequency [Hz] (default: the SH/DV crossover on the paper's protocol, "
+     "the same in every command; docs/conventions.md)"),
     ("--fcn", "fcn_hz", positive_number,
-     "new SH–DV selector frequency [Hz] (default: new SH/new DV crossover)"),
+     "new SH–DV selector frequency [Hz] (default: the new SH/new DV crossover, likewise)"),
     ("--fsa", "fsa_hz", positive_number, "SH–ADD selector frequency [Hz] (default 2)"),
     ("--csky", "csky", number, "skyhook constant [N·s/m] (default 50000)"),
     ("--cgnd", "cgnd", number, "groundhook constant [N·s/m] (default 50000)"),
@@ -185,46 +192,3 @@ def simulation_kwargs(args: argparse.Namespace) -> dict:
     if hasattr(args, "model"):
         kwargs["model"] = resolve_model(args)
     return kwargs
-
-
-def progress_bar(description: str, *, enabled: bool | None = None) -> "_Progress":
-    """A tqdm bar on stderr when it is a terminal (or ``enabled``), else a no-op."""
-    if enabled is None:
-        enabled = sys.stderr.isatty()
-    return _Progress(description, enabled)
-
-
-class _Progress:
-    def __init__(self, description: str, enabled: bool):
-        self._bar = None
-        self._description = description
-        self._enabled = enabled
-
-    @property
-    def callback(self):
-        """``self`` when the bar is shown, else None: without a bar the engine runs the
-        batch in one piece (reporting progress splits it into chunks)."""
-        return self if self._enabled else None
-
-    def __call__(self, done: int, total: int) -> None:
-        if not self._enabled:
-            return
-        if self._bar is None:
-            from tqdm import tqdm
-
-            self._bar = tqdm(total=total, desc=self._description, unit="scen", leave=False,
-                             file=sys.stderr)
-        self._bar.total = total
-        self._bar.n = done
-        self._bar.refresh()
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.close()
-            self._bar = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()

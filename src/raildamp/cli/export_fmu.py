@@ -13,8 +13,9 @@ The FMU's inputs are the measured signals (relative_displacement [m], relative_v
 [m/s], body_velocity [m/s], body_acceleration [m/s2]), its output the damping coefficient
 [N.s/m], its parameters the law's own (with units) and sample_period [s]. It holds the
 binary for this host (linux64) and the C sources (sources/) to build it elsewhere. A mixed
-law without --fc/--fcn gets the crossover frequency, as in `raildamp ride`. The compiler is
-$CC (default cc)."""
+law without --fc/--fcn gets its selector frequency by raildamp's one policy (the crossover
+of its component laws, cached for the paper's parameters), stated on stderr. The compiler
+is $CC (default cc)."""
 
 
 def add_parser(subparsers) -> None:
@@ -29,17 +30,16 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import sys
+
     from ..control import get_law
     from ..export import export_fmu
-    from ..studies.ride import resolve_selector_frequencies
+    from ..studies.selector import describe_selectors, resolve_selector_frequencies
 
     law = get_law(args.law)
-    params = resolve_parameters(args)
-    params, info = resolve_selector_frequencies([law], params)
+    params, records = resolve_selector_frequencies([law], resolve_parameters(args))
     out = export_fmu(law, params, args.out, period_s=args.period_s)
-    selector = ""
-    if law.selector:
-        s = info[law.selector]
-        selector = f", {law.selector}={s['value_hz']:.6g} ({s['source']})"
-    print(f"wrote {out} (law {law.name}{selector}, sample period {args.period_s:g} s)")
+    for line in describe_selectors(records):
+        print(line, file=sys.stderr)
+    print(f"wrote {out} (law {law.name}, sample period {args.period_s:g} s)")
     return 0

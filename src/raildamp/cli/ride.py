@@ -7,7 +7,8 @@ import sys
 
 from ..errors import ConfigError, ParameterError
 from ._common import (add_law_option, add_parameter_options, number, number_list, positive_int,
-                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
+                      plural, positive_number, progress_bar, resolve_parameters,
+                      simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
@@ -18,6 +19,9 @@ speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.
 rms_acceleration_m_s2, wd_rms_m_s2, sperling_wz, en12299_lateral, then extras) to stdout, or
 writes --out FILE (.csv or .json); on stderr the best law per index and speed. --track is a
 spectrum name or a CSV file `position_m,alignment_m` (band-limited to the wavelength window).
+Mixed laws without --fc/--fcn use the crossover of their component laws on the paper's
+stepped-sine protocol, as in every command (docs/conventions.md); stderr and the .json say
+which fc and fcn were used and where they came from.
 
 example: raildamp ride --law all --track german-low --speed-kmh 160,250,350 --duration 120 \\
              --seed 1 --out ride.csv --plot
@@ -87,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
+    from ..studies.selector import describe_selectors
     from .sweep import expand_laws
     from .track import (atomic_write_bytes, check_wavelength_window, figure_bytes, plot_path,
                         require_matplotlib)
@@ -107,10 +112,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--seed applies to a synthesized track, not to a CSV profile")
     params = resolve_parameters(args)
     sim = simulation_kwargs(args)
-    with progress_bar("ride") as bar:
+    with progress_bar("ride", unit="laws") as bar:
         result = run_ride(laws, speeds, track=track, params=params, seed=args.seed,
                           method=args.method, n_components=args.components,
-                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar.callback, **sim)
+                          wavelength_min_m=lo, wavelength_max_m=hi, progress=bar, **sim)
     figure = None
     if plot:
         from ..plotting.ride import plot_comfort_vs_speed
@@ -125,21 +130,30 @@ def run(args: argparse.Namespace) -> int:
         atomic_write_bytes(plot, figure)
 
     t = result.settings["track"]
-    for key, info in result.selector_frequencies.items():
-        print(f"{key.replace('_hz', '')} = {info['value_hz']:.4f} Hz ({info['source']})",
-              file=sys.stderr)
-    print(f"track {t['track_spectrum'] or args.track} ({t['track_method']}, seed "
-          f"{t['track_seed']}, λ {lo:g}-{hi:g} m, rms {t['track_rms_m'] * 1e3:.3g} mm over "
-          f"{t['track_length_m']:.6g} m)", file=sys.stderr)
+    shortest_m = float(speeds.min()) / 3.6 * args.duration
+    if shortest_m < hi:
+        print(f"warning: at {speeds.min():g} km/h the {args.duration:g} s ride covers "
+              f"{shortest_m:.4g} m, less than the longest wavelength {hi:g} m: the input "
+              f"misses part of the spectrum (a longer --duration or a smaller "
+              f"--wavelength-max)", file=sys.stderr)
+    for line in describe_selectors(result.selector_frequencies):
+        print(line, file=sys.stderr)
+    if t["track_method"] == "measured":
+        origin = f"measured, band-limited to λ {lo:g}-{hi:g} m"
+    else:
+        origin = f"{t['track_method']}, seed {t['track_seed']}, λ {lo:g}-{hi:g} m"
+    print(f"track {t['track_spectrum'] or args.track} ({origin}, rms "
+          f"{t['track_rms_m'] * 1e3:.3g} mm over {t['track_length_m']:.6g} m)", file=sys.stderr)
     if len(laws) > 1:
         for metric in _INDICES:
             for w in result.winners(metric):
                 line = (f"{w['speed_kmh']:g} km/h {metric}: best {w['best']} "
                         f"{w['value']:.4g}, {w['margin_pct']:.1f}% below {w['runner_up']}")
-                if "vs_baseline_pct" in w and w["best"] != "passive":
-                    line += f", {w['vs_baseline_pct']:.1f}% below passive"
+                if ("vs_baseline_pct" in w and w["best"] != w["baseline"]
+                        and w["runner_up"] != w["baseline"]):
+                    line += f", {w['vs_baseline_pct']:.1f}% below {w['baseline']}"
                 print(line, file=sys.stderr)
     prov = result.provenance
-    print(f"{len(laws)} laws × {speeds.size} speeds × {args.duration:g} s: "
+    print(f"{plural(len(laws), 'law')} × {plural(speeds.size, 'speed')} × {args.duration:g} s: "
           f"{prov['wall_time_s']:.2f} s" + (f"; plot: {plot}" if plot else ""), file=sys.stderr)
     return 0

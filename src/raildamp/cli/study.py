@@ -5,15 +5,19 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, add_model_options, progress_bar, resolve_model
+from ._common import add_dask_options, add_model_options, plural, progress_bar, resolve_model
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
 Run every combination of the variables in the study file's [vary] table (any vehicle,
 damper or control parameter, the input amplitude, or the law), each as a stepped-sine
-sweep over its frequency grid; write one tidy table (results.csv, results.parquet: one row
-per scenario, law and frequency), study.json (resolved study, crossovers, provenance) and
-plots/<variable>.png (the metric's band mean against each variable) to --out DIR.
+sweep over its frequency grid; write one tidy table (results.csv, one row per scenario,
+law and frequency; also results.parquet when pyarrow is installed, or always with
+--parquet), study.json (resolved study, selector frequencies, provenance) and
+plots/<variable>.png (the metric's band mean against each variable) to --out DIR. A mixed
+law's unset fc/fcn is, per scenario group, the crossover of its component laws on the
+paper's protocol, as in every command (docs/conventions.md); stderr, the selector_hz
+column and study.json say which was used and where it came from.
 See examples/study_load.toml and docs/tuning.md.
 
 example: raildamp study examples/study_load.toml --out study-load
@@ -30,12 +34,16 @@ def add_parser(subparsers) -> None:
     add_dask_options(p)
     add_model_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
+    p.add_argument("--parquet", action="store_true",
+                   help="also write results.parquet, and fail now if pyarrow is missing "
+                        "(default: written when pyarrow is installed)")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
     from ..studies.grid_study import _require_pyarrow, load_study, run_study
+    from ..studies.selector import SelectorFrequency
 
     from ..errors import ConfigError
 
@@ -51,16 +59,22 @@ def run(args: argparse.Namespace) -> int:
         config = dataclasses.replace(config, simulation={**config.simulation,
                                                          "model": resolve_model(args)})
     groups = config.groups()  # validates every combination before anything runs
-    _require_pyarrow()
+    if args.parquet:
+        _require_pyarrow()
     out = args.out or f"study-{config.name}"
     n_laws = len(config.law_values)
-    print(f"study {config.name}: {len(groups)} scenario groups × {n_laws} laws × "
-          f"{len(config.frequency_hz)} frequencies × {config.simulation['duration']:g} s "
+    n_freqs = plural(len(config.frequency_hz), "frequency", "frequencies")
+    print(f"study {config.name}: {plural(len(groups), 'scenario group')} × "
+          f"{plural(n_laws, 'law')} × {n_freqs} × {config.simulation['duration']:g} s "
           f"-> {out}", file=sys.stderr)
     with open_executor(args.dask, workers=args.workers) as executor, \
-            progress_bar("study") as bar:
+            progress_bar("study", unit="groups") as bar:
         result = run_study(config, out, executor=executor, progress=bar,
-                           plot=not args.no_plot)
-    print(f"{len(result.rows)} rows in {result.wall_time_s:.1f} s: {out}/results.csv, "
-          f"{out}/results.parquet", file=sys.stderr)
+                           plot=not args.no_plot, parquet=True if args.parquet else None)
+    for rec in result.selector_frequencies:
+        print(f"group {rec['group']}: {SelectorFrequency.from_dict(rec).describe(detail=False)}",
+              file=sys.stderr)
+    files = f"{out}/results.csv" + (f", {out}/results.parquet" if result.parquet else "")
+    print(f"{plural(len(result.rows), 'row')} in {result.wall_time_s:.1f} s: {files}",
+          file=sys.stderr)
     return 0

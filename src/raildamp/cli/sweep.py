@@ -7,17 +7,23 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_frequency_options, add_law_option, add_model_options, add_parameter_options, add_simulation_options,
-                      frequencies, positive_number, progress_bar, resolve_parameters,
+from ._common import (add_frequency_options, add_law_option, add_model_options,
+                      add_parameter_options, add_simulation_options, frequencies, plural,
+                      positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
 DESCRIPTION = """\
 Stepped-sine sweep: one run per frequency with yw = A·sin(2πft) from rest, metrics over the
-run (spec §3). Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
+run (the protocol of Shiao & Huynh 2024, Sec. 3; see docs/readings.md). Without --law, the
+seven paper laws. Prints CSV (law, frequency_hz, rms_displacement_m, rms_velocity_m_s,
 rms_acceleration_m_s2, transmissibility, then extras) to stdout, or writes --out FILE
-(.csv or .json). Mixed laws without --fc/--fcn get them from the crossover of their
-component laws, reported on stderr.
+(.csv or .json); every column is in docs/outputs.md. Mixed laws without --fc/--fcn get
+them from the crossover of their component laws' transmissibility on the paper's protocol
+(0.1-20 Hz, 200 frequencies, 100 s, dt 1 ms, stage) on the --model, whatever this sweep's
+grid and settings (cached for the paper's parameters on quarter-lateral), as in every
+command (docs/conventions.md). stderr and the .json say which fc and fcn were used and
+where they came from.
 
 example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.csv
 """
@@ -26,7 +32,7 @@ example: raildamp sweep --law all --fmin 0.1 --fmax 20 --count 200 --out paper.c
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("sweep", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_law_option(p)
+    add_law_option(p, help_suffix=" (default: all, the seven paper laws)")
     add_frequency_options(p)
     p.add_argument("--amplitude", type=positive_number, default=0.005,
                    help="input amplitude [m] (default 0.005)")
@@ -51,6 +57,7 @@ def expand_laws(names) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     from ..studies import run_sweep
+    from ..studies.selector import describe_selectors
 
     laws = expand_laws(args.law)
     freqs = frequencies(args)
@@ -62,14 +69,12 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar("sweep") as bar:
         sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude,
                           progress=bar.callback, **sim)
-    for c in sweep.crossovers:
-        print(f"{c.parameter.replace('_hz', '')} = {c.frequency_hz:.4f} Hz "
-              f"(crossover of {c.laws[0]} and {c.laws[1]} transmissibility above "
-              f"{c.above_hz:.3f} Hz, {c.grid} grid)", file=sys.stderr)
+    for line in describe_selectors(sweep.selectors):
+        print(line, file=sys.stderr)
     kernel_s = sweep.result.provenance.get("kernel_time_s", 0.0)
-    print(f"{len(laws)} laws × {freqs.size} frequencies × {args.duration:g} s on "
-          f"{sim.get('model', 'quarter-lateral')}: {time.perf_counter() - t0:.2f} s "
-          f"(engine {kernel_s:.2f} s)", file=sys.stderr)
+    print(f"{plural(len(laws), 'law')} × {plural(freqs.size, 'frequency', 'frequencies')} × "
+          f"{args.duration:g} s on {sim.get('model', 'quarter-lateral')}: "
+          f"{time.perf_counter() - t0:.2f} s (engine {kernel_s:.2f} s)", file=sys.stderr)
     if args.out:
         sweep.save(args.out)
     else:

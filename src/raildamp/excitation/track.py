@@ -8,11 +8,11 @@ Conventions
   :mod:`raildamp.excitation.spectra`), so Var[η] = ∫ S(Ω) dΩ over the band.
 * At constant speed V [m/s] the time signal is η(V·t); variance is conserved and a
   wavenumber n = Ω/2π [1/m] maps to the temporal frequency f = V·n [Hz],
-  S_t(f) = S(n)/V (domain.md §1.4).
+  S_t(f) = S(n)/V (docs/ride-comfort.md, "At speed").
 
 Methods
 -------
-``"cosines"`` (Shinozuka-type random-phase sum, domain.md §1.4)::
+``"cosines"`` (Shinozuka-type random-phase sum, docs/ride-comfort.md, "Synthesis")::
 
     η(x) = Σ_k a_k cos(Ω_k x + φ_k),  a_k = sqrt(2 S(Ω_k) ΔΩ),  φ_k ~ U[0, 2π)
 
@@ -294,7 +294,7 @@ class TrackIrregularity:
         Notes
         -----
         Variance is conserved; a wavenumber n maps to f = V·n and S_t(f) = S(n)/V
-        (domain.md §1.4).
+        (docs/ride-comfort.md, "At speed").
         """
         v = float(speed_m_s)
         if not (math.isfinite(v) and v > 0.0):
@@ -411,7 +411,8 @@ def _make_rng(seed, rng) -> tuple[np.random.Generator, int | None]:
             raise ParameterError("rng must be a numpy.random.Generator")
         return rng, None
     if seed is None:
-        seed = int(np.random.SeedSequence().entropy)
+        # 32 bits of OS entropy: short enough to type back, enough to replay a run
+        seed = int(np.random.SeedSequence().generate_state(1, np.uint32)[0])
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ParameterError(f"seed must be a non-negative integer, got {seed!r}")
     return np.random.default_rng(int(seed)), int(seed)
@@ -445,7 +446,7 @@ def synthesize_irregularity(
     method : {"cosines", "ifft"}
         See the module docstring.
     seed : int, optional
-        Seed of ``numpy.random.default_rng``; drawn from OS entropy (and recorded) if
+        Seed of ``numpy.random.default_rng``; drawn from OS entropy (32 bits, recorded) if
         neither ``seed`` nor ``rng`` is given.
     rng : numpy.random.Generator, optional
         Generator to draw from (then ``seed`` is recorded as None).
@@ -461,7 +462,7 @@ def synthesize_irregularity(
     Cosine sum: a_k = sqrt(2 S(Ω_k) ΔΩ), Var = Σ a_k²/2 ≈ ∫ S dΩ (one-sided S);
     draws: bin jitter U[0, 1) (N values), then phases U[0, 2π) (N values).
     IFFT: X_m = (N/2)·a_m·e^{jφ_m}, η = irfft(X, N), i.e. |X_m| = sqrt(S₂(n) N/dx) with the
-    two-sided S₂(n) = S(n)/2 of domain.md §1.4.
+    two-sided S₂(n) = S(n)/2 (docs/ride-comfort.md, "Synthesis").
     """
     if isinstance(spectrum, str):
         spectrum = get_spectrum(spectrum)

@@ -8,7 +8,7 @@ and exported as FMI 2.0 co-simulation FMUs.
 """
 
 from .binding import CController, build_library
-from .fmu import export_fmu  # noqa: E402
+from .fmu import export_fmu
 from .sources import CompilerNotFoundError, c_source_dir, find_compiler
 from .vector import controller_vector, fmu_parameters
 

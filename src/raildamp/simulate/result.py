@@ -42,8 +42,9 @@ def provenance(**extra: Any) -> dict[str, Any]:
 #: CSV columns in order (the ``sweep`` contract), then extras.
 CSV_COLUMNS = ("law", "frequency_hz", "rms_displacement_m", "rms_velocity_m_s",
                "rms_acceleration_m_s2", "transmissibility")
-EXTRA_COLUMNS = ("transmissibility_displacement_s2", "peak_displacement_m", "peak_velocity_m_s",
-                 "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m", "rms_force_n",
+EXTRA_COLUMNS = ("transmissibility_displacement_per_s2", "peak_displacement_m",
+                 "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m",
+                 "rms_force_n",
                  "energy_j", "share_cmin", "share_cmax")
 
 
@@ -126,14 +127,14 @@ class SimulationResult:
 
     @property
     def transmissibility(self) -> np.ndarray:
-        """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (spec §3 reading of Eq. 2)."""
+        """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (the default reading of Eq. 2, docs/readings.md)."""
         from ..metrics.transmissibility import acceleration_transmissibility
 
         return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
                                              self.raw[..., K.OUT_SUM_AW_SQ])
 
     @property
-    def transmissibility_displacement_s2(self) -> np.ndarray:
+    def transmissibility_displacement_per_s2(self) -> np.ndarray:
         """Literal Eq. 2 reading ``sqrt(Σ ÿ1² / Σ yw²)`` [s⁻²]."""
         from ..metrics.transmissibility import acceleration_transmissibility
 
@@ -268,6 +269,35 @@ class SimulationResult:
             raise SimulationError("no histories recorded; simulate with history_every=N")
         h = self.history[self.index(law), case]
         return {name: h[:, j].copy() for j, name in enumerate(self.history_signals)}
+
+    def history_signal(self, name: str) -> np.ndarray:
+        """One recorded signal of every scenario, by its name in :attr:`history_signals`
+        (for the quarter model ``time_s``, ``y1_m``, ``v1_m_s``, ``a1_m_s2``, ``y2_m``,
+        ``v2_m_s``, ``yw_m``, ``c_n_s_m``; SI units as named).
+
+        Returns
+        -------
+        ndarray, shape (n_controllers, n_cases, n_samples)
+            A read-only view of :attr:`history` (copy it to change it).
+
+        Raises
+        ------
+        SimulationError
+            If no histories were recorded (simulate with ``history_every=N``).
+        UnknownNameError
+            For an unknown signal name (with a "did you mean").
+        """
+        if self.history is None:
+            from ..errors import SimulationError
+
+            raise SimulationError("no histories recorded; simulate with history_every=N")
+        if name not in self.history_signals:
+            from ..errors import did_you_mean
+
+            raise did_you_mean(name, self.history_signals, what="history signal")
+        view = self.history[..., self.history_signals.index(name)]
+        view.flags.writeable = False
+        return view
 
     def records(self, extras: bool = True) -> list[dict[str, Any]]:
         """One dict per scenario: law, case labels, metrics."""

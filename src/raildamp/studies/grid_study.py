@@ -32,11 +32,12 @@ A variable is any field of the parameter set (vehicle, damper or control, e.g.
 ``carbody_mass``, ``cmax``, ``csky``, ``alpha`` as a list of lists), ``amplitude`` [m], or
 ``law``. Every combination of the non-law variables is one *scenario group*: one
 :func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
-selector frequencies computed from their crossover under that group's parameters unless
-set), run here or as one task on a Dask worker. The table has one row per group, law and
-frequency (``results.csv`` and ``results.parquet``); ``plots/<variable>.png`` shows the
-metric's band mean against each variable, the other variables held at their reference
-(base) value; ``plots/frequency.png`` the metric against frequency at the reference.
+selector frequencies, unless set, the crossover under that group's parameters by the one
+selector policy of :mod:`raildamp.studies.selector`), run here or as one task on a Dask
+worker. The table has one row per group, law and frequency (``results.csv``, and
+``results.parquet`` when pyarrow is installed); ``plots/<variable>.png`` shows the metric's
+band mean against each variable, the other variables held at their reference (base) value;
+``plots/frequency.png`` the metric against frequency at the reference.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ __all__ = ["StudyVariable", "StudyConfig", "StudyResult", "load_study", "study_f
 
 #: Metric columns of the table, in order.
 METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
-           "transmissibility", "transmissibility_displacement_s2", "peak_displacement_m",
+           "transmissibility", "transmissibility_displacement_per_s2", "peak_displacement_m",
            "peak_velocity_m_s", "peak_acceleration_m_s2", "rms_stroke_m", "peak_stroke_m",
            "rms_force_n", "energy_j", "share_cmin", "share_cmax")
 
@@ -162,7 +163,10 @@ class StudyResult:
     columns: tuple[str, ...]
     out_dir: Path | None
     wall_time_s: float
-    crossovers: list[dict] = field(repr=False, default_factory=list)
+    #: per group, how each selector frequency was fixed: the records of
+    #: :func:`~raildamp.studies.selector.resolve_selector_frequencies` with a ``group`` key
+    selector_frequencies: list[dict] = field(repr=False, default_factory=list)
+    parquet: bool = False  # results.parquet was written beside results.csv
 
     def column(self, name: str) -> list:
         return [r[name] for r in self.rows]
@@ -334,7 +338,7 @@ def _variable(name: str, spec, base: ParameterSet, fields: list[str], get_law) -
 def run_group(item: tuple) -> dict:
     """Worker task: one scenario group ``(index, laws, freqs, params, amplitude, sim)``.
 
-    Returns ``{"index", "rows", "crossovers"}``, rows in law-then-frequency order.
+    Returns ``{"index", "rows", "selector_frequencies"}``, rows in law-then-frequency order.
     """
     from ..control import get_law
     from .sweep import run_sweep
@@ -354,26 +358,31 @@ def run_group(item: tuple) -> dict:
             row.update({m: float(arrays[m][i, j]) for m in METRICS})
             row["status"] = int(status[i, j])
             rows.append(row)
-    crossovers = [{"group": index, "parameter": c.parameter, "frequency_hz": c.frequency_hz,
-                   "laws": list(c.laws), "grid": c.grid} for c in sweep.crossovers]
-    return {"index": index, "rows": rows, "crossovers": crossovers}
+    selectors = [{"group": index, **r.to_dict()} for r in sweep.selectors.values()]
+    return {"index": index, "rows": rows, "selector_frequencies": selectors}
 
 
 def run_study(config: StudyConfig, out_dir=None, *, executor=None,
               progress: Callable[[int, int], None] | None = None,
-              plot: bool = True) -> StudyResult:
+              plot: bool = True, parquet: bool | None = None) -> StudyResult:
     """Run every scenario of ``config``; write the table and plots to ``out_dir``.
 
     Parameters
     ----------
     config : StudyConfig
     out_dir : path, optional
-        Written: ``results.csv``, ``results.parquet`` (needs pyarrow), ``study.json`` and
-        ``plots/*.png``. ``None``: nothing is written.
+        Written: ``results.csv``, ``study.json``, ``plots/*.png`` and, see ``parquet``,
+        ``results.parquet``. ``None``: nothing is written.
     executor : LocalExecutor or DaskExecutor, optional
         Where the scenario groups run (default: here, one after the other).
     progress : callable, optional
         ``progress(groups_done, groups_total)``.
+    plot : bool
+        Write the plots (default True).
+    parquet : bool, optional
+        ``None`` (default): also write ``results.parquet`` when pyarrow is installed.
+        ``True``: write it, and raise :class:`~raildamp.errors.ConfigError` before running
+        anything if pyarrow is missing. ``False``: CSV only.
 
     Returns
     -------
@@ -383,8 +392,10 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
     from .distributed import LocalExecutor
 
     executor = executor or LocalExecutor()
-    if out_dir is not None:
+    if out_dir is not None and parquet:
         _require_pyarrow()
+    write_parquet = out_dir is not None and (parquet if parquet is not None
+                                             else _have_pyarrow())
     t0 = time.perf_counter()
     groups = config.groups()
     sim = config.simulation
@@ -411,7 +422,7 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
             var_columns.append(f"{v.name}_relative")
     columns = ("group", *var_columns, "law", "frequency_hz", "selector_hz", *METRICS,
                "status")
-    rows, crossovers = [], []
+    rows, selectors = [], []
     for g, part in zip(groups, parts):
         fixed: dict[str, Any] = {"group": g["index"]}
         for v, i in zip(gv, g["values"]):
@@ -420,28 +431,33 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
                 fixed[f"{v.name}_relative"] = v.relative[i]
         for r in part["rows"]:
             rows.append({**fixed, **r})
-        crossovers.extend(part["crossovers"])
+        selectors.extend(part["selector_frequencies"])
     result = StudyResult(config=config, rows=rows, columns=columns,
                          out_dir=None if out_dir is None else Path(out_dir),
-                         wall_time_s=time.perf_counter() - t0, crossovers=crossovers)
+                         wall_time_s=time.perf_counter() - t0, selector_frequencies=selectors,
+                         parquet=bool(write_parquet))
     if out_dir is not None:
         _write(result, executor, plot=plot)
     return result
 
 
+def _have_pyarrow() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("pyarrow") is not None
+
+
 def _require_pyarrow() -> None:
+    """Raise :class:`ConfigError` unless pyarrow (for ``results.parquet``) is importable."""
     try:
         import pyarrow  # noqa: F401
         import pyarrow.parquet  # noqa: F401
     except ImportError:
-        raise ConfigError("the study's Parquet table needs pyarrow: "
-                          "pip install 'raildamp[parquet]'") from None
+        raise ConfigError("--parquet needs pyarrow: pip install 'raildamp[parquet]' "
+                          "(results.csv is written without it)") from None
 
 
 def _write(result: StudyResult, executor, *, plot: bool) -> None:
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
     from .._io import atomic_path, atomic_write_text
     from ..simulate.result import provenance
 
@@ -453,10 +469,15 @@ def _write(result: StudyResult, executor, *, plot: bool) -> None:
     for row in result.rows:
         writer.writerow({k: (f"{v:.10g}" if isinstance(v, float) else v) for k, v in row.items()})
     atomic_write_text(out / "results.csv", buf.getvalue())
-    table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
-    with atomic_path(out / "results.parquet") as tmp:
-        pq.write_table(table, tmp)
-    doc = {"study": result.config.describe(), "crossovers": result.crossovers,
+    if result.parquet:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({c: [r[c] for r in result.rows] for c in result.columns})
+        with atomic_path(out / "results.parquet") as tmp:
+            pq.write_table(table, tmp)
+    doc = {"study": result.config.describe(),
+           "selector_frequencies": result.selector_frequencies,
            "rows": len(result.rows), "columns": list(result.columns),
            "executor": executor.describe(),
            "provenance": provenance(wall_time_s=result.wall_time_s)}
@@ -478,6 +499,39 @@ def _reference_index(v: StudyVariable, base: ParameterSet) -> int:
         if b in v.values:
             return v.values.index(b)
     return (len(v.values) - 1) // 2
+
+
+_METRIC_UNITS = {"transmissibility": "-", "transmissibility_displacement_per_s2": "s⁻²",
+                 "share_cmin": "-", "share_cmax": "-"}
+_SUFFIX_UNITS = (("_per_s2", "s⁻²"), ("_m_s2", "m/s²"), ("_m_s", "m/s"), ("_m", "m"),
+                 ("_n", "N"), ("_j", "J"))
+
+
+def metric_unit(name: str) -> str:
+    """Unit of a study metric from its name (``"-"``: dimensionless)."""
+    if name in _METRIC_UNITS:
+        return _METRIC_UNITS[name]
+    return next((u for suffix, u in _SUFFIX_UNITS if name.endswith(suffix)), "-")
+
+
+def _unit_of(name: str) -> str:
+    """SI unit of a swept variable (``"-"``: dimensionless)."""
+    from ..parameters import PARAMETER_UNITS
+
+    return "m" if name == "amplitude" else PARAMETER_UNITS.get(name, "-")
+
+
+def _unit_suffix(name: str) -> str:
+    unit = _unit_of(name)
+    return "" if unit == "-" else f" {unit}"
+
+
+def _variable_label(v: StudyVariable) -> str:
+    if v.relative is not None:
+        return f"{v.name} [factor of the base value]"
+    if v.is_law:
+        return "law"
+    return f"{v.name} [{_unit_of(v.name)}]"
 
 
 def study_plots(result: StudyResult) -> dict:
@@ -503,27 +557,30 @@ def study_plots(result: StudyResult) -> dict:
         return next(i for i, idx in combos.items() if idx == want)
 
     def note(skip: str | None) -> str:
-        parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}" for v in gv if v.name != skip]
+        parts = [f"{v.name} = {_fmt(v.label(ref[v.name]))}{_unit_suffix(v.name)}" for v in gv
+                 if v.name != skip]
         return ("others at " + ", ".join(parts)) if parts else ""
 
+    unit = metric_unit(metric)
+    lo, hi = min(cfg.frequency_hz), max(cfg.frequency_hz)
+    mean_label = f"{metric} [{unit}], mean over {lo:g}–{hi:g} Hz"
     plots = {}
     for v in gv:
         series = {law: [band_mean(group_with({v.name: i}), law) for i in range(len(v.values))]
                   for law in laws}
         xs = list(v.relative) if v.relative is not None else [v.label(i) for i in
                                                               range(len(v.values))]
-        xlabel = f"{v.name} (relative)" if v.relative is not None else v.name
-        plots[v.name] = plot_study_variable(xs, series, variable=xlabel,
-                                            metric=f"mean {metric} over the grid",
-                                            note=note(v.name))
+        plots[v.name] = plot_study_variable(xs, series, variable=_variable_label(v),
+                                            metric=mean_label, note=note(v.name))
     g0 = group_with({})
     if any(v.is_law for v in cfg.variables):
         plots["law"] = plot_study_variable(list(laws), {"band mean": [band_mean(g0, l)
                                                                       for l in laws]},
-                                           variable="law", metric=f"mean {metric} over the grid",
+                                           variable="law", metric=mean_label,
                                            note=note(None))
     freqs = list(cfg.frequency_hz)
     series = {law: [r[metric] for r in groups[g0] if r["law"] == law] for law in laws}
     plots["frequency"] = plot_study_variable(freqs, series, variable="frequency [Hz]",
-                                             metric=metric, note=note(None))
+                                             metric=f"{metric} [{unit}]", note=note(None),
+                                             log_y=True)
     return plots
