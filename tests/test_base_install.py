@@ -98,12 +98,14 @@ def test_every_command_runs_on_the_base_install(base_env):
     run("reproduce", "--quick", "--out", "repro", timeout=900)
     assert (root / "repro" / "report.html").is_file()
     assert "W1" in run("bench", "--help").stdout
+    run("export-fmu", "--law", "sh", "--out", "sh.fmu")  # the C sources ship in the wheel
+    assert (root / "sh.fmu").stat().st_size > 0
     python, _ = base_env
     # the suite lives in the checkout's benchmarks/: it imports with the base install
     subprocess.run([str(python), "-c", "import sys; sys.path.insert(0, 'benchmarks'); "
                     "import runner, baseline_numpy, baseline_scipy"], check=True, cwd=ROOT,
                    timeout=120)
-    assert tested == set(_subcommand_modules())
+    assert tested == {m.replace("_", "-") for m in _subcommand_modules()}
 
 
 def test_study_parquet_without_pyarrow_is_one_clear_line(base_env):

@@ -136,7 +136,8 @@ def test_sweep_help_states_the_law_default_and_counts_are_singular(capsys):
 def test_help_texts_cite_nothing_outside_the_repo(capsys):
     from raildamp.cli import _subcommand_modules
 
-    for name in _subcommand_modules():
+    for module in _subcommand_modules():
+        name = module.replace("_", "-")  # export_fmu.py registers export-fmu
         assert main([name, "--help"]) == 0
         text = capsys.readouterr().out
         for absent in ("spec §", "peers §", "domain.md", "vehicle.md"):
