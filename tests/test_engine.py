@@ -230,12 +230,52 @@ def test_step_too_large_for_the_fastest_mode_is_refused():
         rd.simulate("sh", rd.SteppedSine([20.0]), duration=1.0, dt=0.01)
 
 
+class _Unstable(rd.models.VehicleModel):
+    """One mass on a negative spring (λ = ±10 rad/s): its motion grows as e^{10 t}, a true
+    divergence (a huge input on the linear quarter vehicle is not one: the divergence
+    bounds scale with the input)."""
+
+    name = "test-unstable"
+    coordinates = (rd.models.Signal("x", "m"),)
+    inputs = (rd.models.TrackInput("w"),)
+    dampers = (rd.models.DamperSite("d"),)
+    output_signals = (rd.models.Signal("x_m", "m"), rd.models.Signal("v_m_s", "m/s"),
+                      rd.models.Signal("a_m_s2", "m/s²"))
+    reference_outputs = ("x_m", "v_m_s", "a_m_s2")
+
+    @staticmethod
+    @numba.njit
+    def accelerations(q, qd, u, ud, force, p, qdd):
+        qdd[0] = (p[1] * q[0] + p[1] * u[0] - force[0]) / p[0]
+
+    @staticmethod
+    @numba.njit
+    def outputs(q, qd, qdd, u, ud, force, p, out):
+        out[0], out[1], out[2] = q[0], qd[0], qdd[0]
+
+    def pack(self, params):
+        return np.array([1000.0, 1e5])
+
+    def damper_geometry(self, params):
+        return np.array([[0.0]]), np.array([[1.0]])
+
+    def linear_parts(self, params):
+        return rd.models.LinearModel(np.array([[1000.0]]), np.zeros((1, 1)),
+                                     np.array([[-1e5]]), np.array([[1e5]]), np.zeros((1, 1)),
+                                     ("x",))
+
+
 def test_divergence_names_the_scenario_and_time():
-    huge = rd.SteppedSine([0.5, 14.6], amplitude=1e8)
+    exc = rd.SteppedSine([0.5, 14.6])
     with pytest.raises(DivergenceError, match=r"'passive' \(frequency_hz=0.5\).*at t = "):
-        rd.simulate("passive", huge, duration=1.0)
-    kept = rd.simulate("passive", huge, duration=1.0, on_divergence="keep")
+        rd.simulate("passive", exc, duration=5.0, model=_Unstable())
+    kept = rd.simulate("passive", exc, duration=5.0, model=_Unstable(), on_divergence="keep")
     assert kept.status.tolist() == [[1, 1]] and np.isnan(kept.rms_displacement_m).all()
+    # at 1e6 m (the bound at a 5 mm input) after growing as e^{10 t} from ~1e-3 m
+    from raildamp.simulate import _kernel as K
+
+    t_fail = kept.raw[0, 0, K.OUT_FAIL_STEP] * 1e-3
+    assert 1.8 < t_fail < 2.4
 
 
 @pytest.mark.parametrize("kwargs, message", [

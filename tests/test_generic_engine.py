@@ -394,3 +394,17 @@ def test_built_in_and_user_laws_share_one_protocol_and_metadata_lives_on_the_law
     assert [l.name for l in list_laws() if l.region_schedules] == ["new-sh", "new-dv",
                                                                      "new-sh-dv"]
     assert all(law_by_id(l.law_id) is l for l in list_laws())
+
+
+@pytest.mark.parametrize("engine", ["auto", "generic"])
+def test_divergence_bounds_scale_with_the_input(engine):
+    # the passive vehicle is linear: a 1e5 m input is the 5 mm one scaled, not a divergence
+    freqs = [1.5, 6.6]
+    small = rd.simulate(["passive"], rd.SteppedSine(freqs), duration=1.0, engine=engine)
+    big = rd.simulate(["passive"], rd.SteppedSine(freqs, amplitude=1e5), duration=1.0,
+                      engine=engine)
+    assert np.all(big.status == K.STATUS_OK)
+    np.testing.assert_allclose(big.transmissibility, small.transmissibility, rtol=1e-9)
+    np.testing.assert_allclose(big.rms_displacement_m, small.rms_displacement_m * 2e7,
+                               rtol=1e-9)
+    assert K.divergence_bounds(0.005) == (K.DIVERGENCE_BOUND, K.ACCELERATION_BOUND)

@@ -313,6 +313,8 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
         k_done = 0
         cmin = pl[0]
         cmax = pl[1]
+        bound, a_bound = K.divergence_bounds(K.input_scale(kind, exc[r:r + 1], inputs,
+                                                           rows[r:r + 1], 1))
         for k in range(n_steps):
             kg = k_offset + k
             t = kg * dt
@@ -359,8 +361,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             # divergence: a NaN fails every comparison
             ok = True
             for i in range(NQ):
-                if not (abs(q[i]) < K.DIVERGENCE_BOUND and abs(qd[i]) < K.DIVERGENCE_BOUND
-                        and abs(qh[i]) < K.ACCELERATION_BOUND):
+                if not (abs(q[i]) < bound and abs(qd[i]) < bound and abs(qh[i]) < a_bound):
                     ok = False
             if not ok:
                 fail = kg + 1

@@ -62,10 +62,17 @@ from .batch import KernelBatch
 
 # -- status codes ------------------------------------------------------------------------
 STATUS_OK = 0
-STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded DIVERGENCE_BOUND
+STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded the divergence bounds
 
-DIVERGENCE_BOUND = 1.0e6  #: |y| [m] or |ẏ| [m/s] above which a scenario counts as diverged
-ACCELERATION_BOUND = 1.0e12  #: |ÿ1| [m/s²] above which a scenario counts as diverged
+#: A scenario diverged when |y| [m] or |ẏ| [m/s] exceeds ``max(DIVERGENCE_BOUND,
+#: DIVERGENCE_PER_INPUT·A)`` or |ÿ| [m/s²] exceeds ``max(ACCELERATION_BOUND,
+#: ACCELERATION_PER_INPUT·A)``, with ``A`` the largest input amplitude [m] of its block: the
+#: bounds scale with the input, as the response of a linear vehicle does (5 mm: the fixed
+#: values).
+DIVERGENCE_BOUND = 1.0e6
+ACCELERATION_BOUND = 1.0e12
+DIVERGENCE_PER_INPUT = 2.0e8  #: [1/s or 1]: 1e6 at the paper's 5 mm
+ACCELERATION_PER_INPUT = 2.0e14
 
 # the excitation kind codes (EXC_SINE, EXC_CHIRP, EXC_SAMPLED) are those of excitation.base
 
@@ -352,7 +359,7 @@ def _last(sixth, c1, c2, y1, v1, y2, v2, en, sy1, sf, sy2, sg, se, ky1, ky2, f, 
 
 @jit(forceinline=True)
 def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, neg_inv_mc, aw, ywe, cmin,
-            cmax):
+            cmax, bound, a_bound):
     """End of a step of lane ``i``: the held acceleration, the state and the metric sums
     into the scratch rows; 1 if the lane diverged. The sums run from the first step; the
     block clears them at the end of the settling time (:func:`_clear_sums`)."""
@@ -389,8 +396,30 @@ def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, neg_inv_mc, aw
     m = _pick(abs(y1) > abs(v1), abs(y1), abs(v1))
     m = _pick(abs(y2) > m, abs(y2), m)
     m = _pick(abs(v2) > m, abs(v2), m)
-    ok = (m < DIVERGENCE_BOUND) & (abs(a1h) < ACCELERATION_BOUND)
+    ok = (m < bound) & (abs(a1h) < a_bound)
     return 0 if ok else 1
+
+
+@jit
+def input_scale(kind, exc, inputs, rows, n):
+    """The largest input amplitude [m] of ``n`` scenarios (a sampled input: its largest
+    |sample|), what the divergence bounds scale with."""
+    scale = 0.0
+    for l in range(n):
+        if kind == EXC_SAMPLED:
+            r = rows[l]
+            for j in range(inputs.shape[1]):
+                scale = max(scale, abs(inputs[r, j]))
+        else:
+            scale = max(scale, abs(exc[l, 0]))
+    return scale
+
+
+@jit
+def divergence_bounds(scale):
+    """``(state bound, acceleration bound)`` for an input of amplitude ``scale`` [m]."""
+    return (max(DIVERGENCE_BOUND, DIVERGENCE_PER_INPUT * scale),
+            max(ACCELERATION_BOUND, ACCELERATION_PER_INPUT * scale))
 
 
 @jit
@@ -401,15 +430,15 @@ def _clear_sums(z, w):
 
 
 @jit
-def _mark_failures(z, n, w, kg):
+def _mark_failures(z, n, w, kg, bound, a_bound):
     """Record the first failing step of lanes that diverged; the number still running."""
     n_ok = 0
     for l in range(n):
-        ok = (abs(z[R_Y1 * w + l]) < DIVERGENCE_BOUND
-              and abs(z[R_V1 * w + l]) < DIVERGENCE_BOUND
-              and abs(z[R_Y2 * w + l]) < DIVERGENCE_BOUND
-              and abs(z[R_V2 * w + l]) < DIVERGENCE_BOUND
-              and abs(z[R_A1H * w + l]) < ACCELERATION_BOUND)
+        ok = (abs(z[R_Y1 * w + l]) < bound
+              and abs(z[R_V1 * w + l]) < bound
+              and abs(z[R_Y2 * w + l]) < bound
+              and abs(z[R_V2 * w + l]) < bound
+              and abs(z[R_A1H * w + l]) < a_bound)
         if not ok and z[R_FAIL * w + l] == 0.0:
             z[R_FAIL * w + l] = kg + 1
         if z[R_FAIL * w + l] == 0.0:
@@ -448,7 +477,7 @@ PARAMS = _packed_tuple  #: how the law receives ``p``: :func:`_packed_tuple` or 
 
 
 def _lane_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is_sine, sampled,
-                        update_hold, cmin, cmax):
+                        update_hold, cmin, cmax, bound, a_bound):
     """One RK4 step of lane ``i``: the law at every stage (the law's value at the end of a
     step is reused at the next step's start when it cannot depend on the held
     acceleration); ``sampled`` evaluation holds ``c_hold`` instead. 1 if it diverged."""
@@ -506,7 +535,8 @@ def _lane_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is
     else:
         c_law = LAW(d, vr, v1, a1h, p)
     return _finish(z, i, W, y1, v1, y2, v2, en, d, vr, c_law,
-                   _pick(sampled, c_hold, c_law), ks, neg_inv_mc, aw, ywe, cmin, cmax)
+                   _pick(sampled, c_hold, c_law), ks, neg_inv_mc, aw, ywe, cmin, cmax, bound,
+                   a_bound)
 
 
 def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_steps, k0,
@@ -534,6 +564,7 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
     cmin = q[0]
     cmax = q[1]
     is_sine = kind == EXC_SINE
+    bound, a_bound = divergence_bounds(input_scale(kind, exc, inputs, rows, n))
     n_hist = hist.shape[1]
     _load(z, state, exc, n, W, half)
     for l in range(W):
@@ -562,9 +593,9 @@ def _block_template(p, mc, mb, ks, kp, kind, exc, inputs, rows, dt, k_offset, n_
         bad = 0
         for l in range(W):
             bad += LANE_STEP(z, l, q, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is_sine,
-                             sampled, update_hold, cmin, cmax)
+                             sampled, update_hold, cmin, cmax, bound, a_bound)
 
-        if bad and _mark_failures(z, n, W, kg) == 0:
+        if bad and _mark_failures(z, n, W, kg, bound, a_bound) == 0:
             break
         if k + 1 == k0:  # the metric window starts
             _clear_sums(z, W)
@@ -787,7 +818,7 @@ def build_user_batch_kernel(user_kernel):
 def _stage_sine_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, cmin,
                               cmax):
     return LANE_STEP(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, True, False, False,
-                     cmin, cmax)
+                     cmin, cmax, DIVERGENCE_BOUND, ACCELERATION_BOUND)
 
 
 def lane_step(law_id: int, regions: int = FEW_REGIONS):

@@ -284,7 +284,8 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         t_fail = result.raw[i, j, K.OUT_FAIL_STEP] * dt
         raise DivergenceError(
             f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'}) diverged "
-            f"(NaN/Inf or |state| > {K.DIVERGENCE_BOUND:g}) at t = {t_fail:.6g} s; "
+            f"(NaN/Inf, or |state| above max({K.DIVERGENCE_BOUND:g}, "
+            f"{K.DIVERGENCE_PER_INPUT:g}·input amplitude)) at t = {t_fail:.6g} s; "
             f"{len(bad)} of {n} scenarios diverged")
     if bad.size:
         for i, j in bad:
