@@ -1,7 +1,13 @@
-"""Damper models: how the law's coefficient becomes a force (``ideal``, ``lag``)."""
+"""Damper models: how the law's coefficient becomes a force (``ideal``, ``lag``, ``bingham``,
+``bouc-wen``), the inverse models of the voltage-driven ones, and their loops under
+prescribed motion (:func:`characterise`)."""
 
 from .base import DEFAULT_DAMPER as DEFAULT_DAMPER, DamperModel as DamperModel
 from .base import get_damper as get_damper, list_dampers as list_dampers
 from .base import register_damper as register_damper
 from .ideal import IdealDamper as IdealDamper
 from .lag import LagDamper as LagDamper
+from .bingham import BinghamDamper as BinghamDamper
+from .bouc_wen import BoucWenDamper as BoucWenDamper
+from .characterise import DamperLoop as DamperLoop, characterise as characterise
+from .inverse import INVERSE_MODELS as INVERSE_MODELS

@@ -56,6 +56,29 @@ class DamperModel:
         RK4 step check adds it to the vehicle's modes."""
         return 0.0
 
+    def motion_rate(self, params, velocity_m_s: float) -> float:
+        """The largest rate [1/s] of the damper's own dynamics at relative velocities up to
+        ``velocity_m_s`` (prescribed-motion loops); by default :meth:`fastest_rate`."""
+        return self.fastest_rate(params)
+
+    def step_check_coefficients(self, params) -> tuple[float, ...]:
+        """Incremental damping coefficients [N·s/m] the damper can apply beyond the laws'
+        ``[cmin, cmax]`` (e.g. a regularised yield force's slope at ``vr = 0``): the RK4
+        step check linearises the vehicle at these too."""
+        return ()
+
+    def check_limits(self, params) -> None:
+        """Raise :class:`~raildamp.errors.ParameterError` if the laws' coefficient range of
+        ``params`` cannot be applied by this damper (voltage-driven dampers)."""
+
+    def check_final_states(self, z_final: np.ndarray, dt: float) -> None:
+        """Raise :class:`~raildamp.errors.SimulationError` if a run's final damper states
+        (``(..., n_states)``) show the result cannot be trusted (the kernel never raises)."""
+
+    def options(self) -> dict:
+        """The options that rebuild this damper: ``get_damper(self.name, **options)``."""
+        return {}
+
     def key(self) -> str:
         """What distinguishes compiled kernels of this damper (its name)."""
         return self.name
@@ -84,15 +107,26 @@ def get_damper(name: "str | DamperModel | None" = None, **options) -> DamperMode
 
             raise ParameterError("damper options go with a damper name, not an instance")
         return name
-    from . import ideal, lag  # noqa: F401  (registration)
-
+    _register_builtin()
+    if isinstance(name, dict):  # a spec: {"model": NAME, **options}
+        spec = dict(name)
+        name = spec.pop("model", None)
+        options = {**spec, **options}
     key = DEFAULT_DAMPER if name is None else str(name).strip().lower()
     if key not in _DAMPERS:
         raise did_you_mean(str(name), list(_DAMPERS), what="damper model")
-    return _DAMPERS[key](**options)
+    try:
+        return _DAMPERS[key](**options)
+    except TypeError as exc:  # an option the model does not take
+        from ..errors import ParameterError
+
+        raise ParameterError(f"damper {key!r}: {exc}") from None
+
+
+def _register_builtin() -> None:
+    from . import bingham, bouc_wen, ideal, lag  # noqa: F401  (registration)
 
 
 def list_dampers() -> list[type]:
-    from . import ideal, lag  # noqa: F401
-
+    _register_builtin()
     return list(_DAMPERS.values())

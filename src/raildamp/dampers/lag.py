@@ -66,5 +66,8 @@ class LagDamper(DamperModel):
     def fastest_rate(self, params) -> float:
         return 1.0 / self.tau_s
 
+    def options(self) -> dict:
+        return {"tau_s": self.tau_s}
+
     def describe(self) -> dict:
         return {**super().describe(), "tau_s": self.tau_s}
