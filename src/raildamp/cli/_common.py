@@ -11,7 +11,8 @@ from ._progress import progress_bar
 __all__ = ["plural", "number", "positive_number", "number_list", "positive_int",
            "add_parameter_options", "add_frequency_options", "frequencies", "add_law_option",
            "add_dask_options", "resolve_parameters", "progress_bar", "add_simulation_options",
-           "simulation_kwargs", "add_model_options", "resolve_model"]
+           "simulation_kwargs", "add_model_options", "resolve_model",
+           "add_damper_options", "apply_damper_options"]
 
 
 def plural(count: int, word: str, many: str | None = None) -> str:
@@ -85,10 +86,57 @@ def add_parameter_options(parser: argparse.ArgumentParser) -> None:
 
 
 def resolve_parameters(args: argparse.Namespace) -> ParameterSet:
+    """The parameter set of ``--params`` with the law options and (if the command has
+    them) the damper options of :func:`add_damper_options` applied."""
     params = load_parameters(args.params) if getattr(args, "params", None) else ParameterSet()
     changes = {field: getattr(args, field) for _, field, _, _ in _LAW_OPTIONS
                if getattr(args, field, None) is not None}
-    return params.replace(**changes) if changes else params
+    params = params.replace(**changes) if changes else params
+    return apply_damper_options(params, args)
+
+
+def add_damper_options(parser: argparse.ArgumentParser) -> None:
+    """``--damper NAME``, ``--damper-tau-s`` and ``--inverse NAME`` (the damper model; they
+    override ``[damper] model``, ``tau_s`` and ``inverse`` of ``--params``)."""
+    group = parser.add_argument_group("damper")
+    group.add_argument("--damper", default=None, metavar="NAME",
+                       help="damper model: ideal (default: the law's coefficient at once), lag, "
+                            "bingham, bouc-wen; or [damper] model in --params")
+    group.add_argument("--damper-tau-s", type=number, default=None, metavar="S",
+                       help="time constant of lag's coefficient or bingham's command [s] "
+                            "(default 0.02)")
+    group.add_argument("--inverse", default=None, metavar="NAME",
+                       help="how bingham and bouc-wen turn the law's coefficient into a "
+                            "voltage: continuous (default) or clipped (Dyke et al. 1996)")
+
+
+def apply_damper_options(params: ParameterSet, args: argparse.Namespace) -> ParameterSet:
+    """``params`` with the damper model of ``--damper``, ``--damper-tau-s``, ``--inverse``.
+
+    The damper travels in the parameter set (``ParameterSet.damper_model``, a plain spec),
+    so it reaches every simulation of a study, a tuning run and the Dask workers."""
+    from ..dampers import get_damper
+    from ..parameters.sets import DamperModelSpec
+
+    name = getattr(args, "damper", None)
+    tau = getattr(args, "damper_tau_s", None)
+    inverse = getattr(args, "inverse", None)
+    if name is None and tau is None and inverse is None:
+        return params
+    current = params.damper_model
+    model = current.model if name is None else get_damper(name).name
+    options = dict(current.options) if model == current.model else {}
+    if tau is not None:
+        if model not in ("lag", "bingham"):
+            raise ConfigError(f"--damper-tau-s applies to the lag and bingham dampers, not to "
+                              f"{model!r}")
+        options["tau_s"] = tau
+    if inverse is not None:
+        if model not in ("bingham", "bouc-wen"):
+            raise ConfigError(f"--inverse applies to the bingham and bouc-wen dampers, not to "
+                              f"{model!r}")
+        options["inverse"] = inverse
+    return params.replace(damper_model=DamperModelSpec(model, options))
 
 
 def add_frequency_options(parser: argparse.ArgumentParser, *, title: str = "frequencies",

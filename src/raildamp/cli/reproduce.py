@@ -6,8 +6,8 @@ import argparse
 import sys
 import time
 
-from ._common import (add_model_options, add_parameter_options, plural, progress_bar,
-                      resolve_model, resolve_parameters)
+from ._common import (add_damper_options, add_model_options, add_parameter_options, plural,
+                      progress_bar, resolve_model, resolve_parameters)
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -47,6 +47,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--log-frequency", action="store_true",
                    help="log frequency axes in the figures (default linear, as the paper)")
     add_model_options(p, model_file=False)
+    add_damper_options(p)
     add_parameter_options(p)
     p.set_defaults(run=run)
 

@@ -6,9 +6,9 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_law_option, add_parameter_options, number, number_list, positive_int,
-                      plural, positive_number, progress_bar, resolve_parameters,
-                      simulation_kwargs)
+from ._common import (add_damper_options, add_law_option, add_parameter_options, number,
+                      number_list, plural, positive_int, positive_number, progress_bar,
+                      resolve_parameters, simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
@@ -61,6 +61,7 @@ def add_parser(subparsers) -> None:
                      help="controller period for --evaluation sampled [s] (default dt)")
     sim.add_argument("--settle", type=number, default=10.0,
                      help="initial time left out of every metric [s] (default 10)")
+    add_damper_options(p)
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
     p.add_argument("--plot", nargs="?", const="", default=None, metavar="FILE",

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ._common import add_dask_options, add_model_options, plural, progress_bar, resolve_model
+from ._common import (add_damper_options, add_dask_options, add_model_options, plural,
+                      progress_bar, resolve_model)
 
 HELP = "run a declared product of scenarios (load, cmax, amplitude, laws, ...)"
 DESCRIPTION = """\
@@ -33,6 +34,7 @@ def add_parser(subparsers) -> None:
                    help="output folder (default study-NAME)")
     add_dask_options(p)
     add_model_options(p)
+    add_damper_options(p)
     p.add_argument("--no-plot", action="store_true", help="skip the plots")
     p.add_argument("--parquet", action="store_true",
                    help="also write results.parquet, and fail now if pyarrow is missing "
@@ -58,6 +60,12 @@ def run(args: argparse.Namespace) -> int:
 
         config = dataclasses.replace(config, simulation={**config.simulation,
                                                          "model": resolve_model(args)})
+    if args.damper is not None or args.damper_tau_s is not None or args.inverse is not None:
+        import dataclasses
+
+        from ._common import apply_damper_options
+
+        config = dataclasses.replace(config, base=apply_damper_options(config.base, args))
     groups = config.groups()  # validates every combination before anything runs
     if args.parquet:
         _require_pyarrow()

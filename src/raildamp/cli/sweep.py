@@ -7,9 +7,9 @@ import sys
 import time
 
 from ..errors import ParameterError
-from ._common import (add_frequency_options, add_law_option, add_model_options,
-                      add_parameter_options, add_simulation_options, frequencies, plural,
-                      positive_number, progress_bar, resolve_parameters,
+from ._common import (add_damper_options, add_frequency_options, add_law_option,
+                      add_model_options, add_parameter_options, add_simulation_options,
+                      frequencies, plural, positive_number, progress_bar, resolve_parameters,
                       simulation_kwargs)
 
 HELP = "frequency sweep (stepped sine) of one or more laws"
@@ -38,6 +38,7 @@ def add_parser(subparsers) -> None:
                    help="input amplitude [m] (default 0.005)")
     add_simulation_options(p)
     add_model_options(p)
+    add_damper_options(p)
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout")
     p.set_defaults(run=run)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_dask_options, add_model_options, add_frequency_options, add_parameter_options, add_simulation_options,
+from ._common import (add_damper_options, add_dask_options, add_model_options, add_frequency_options, add_parameter_options, add_simulation_options,
                       frequencies, number, number_list, positive_int, positive_number,
                       plural, progress_bar, resolve_parameters, simulation_kwargs)
 
@@ -95,6 +95,7 @@ def add_parser(subparsers) -> None:
                        help="independent track sections averaged (default 8)")
     add_simulation_options(p)
     add_model_options(p)
+    add_damper_options(p)
     add_parameter_options(p)
     opts = p.add_argument_group("run")
     opts.add_argument("--out", metavar="DIR", default=None,

@@ -19,6 +19,7 @@ __all__ = [
     "PARAMETER_UNITS",
     "VehicleParameters",
     "DamperLimits",
+    "DamperModelSpec",
     "LawParameters",
     "ParameterSet",
     "shiao_huynh_2024",
@@ -150,6 +151,54 @@ class DamperLimits:
 
 
 @dataclass(frozen=True)
+class DamperModelSpec:
+    """Which damper model turns the laws' coefficient into a force, with its options.
+
+    A plain, hashable description (it travels with the parameter set to Dask workers and
+    into results); :meth:`build` makes the :class:`~raildamp.dampers.DamperModel`. In a
+    parameter TOML: ``[damper] model = "NAME"``, ``inverse``, ``tau_s`` and the model's
+    parameters in ``[damper.bingham]`` or ``[damper.bouc_wen]`` (SI units).
+
+    Parameters
+    ----------
+    model : str
+        ``ideal`` (default), ``lag``, ``bingham``, ``bouc-wen`` or a registered damper.
+    options : dict or tuple of (name, value) pairs
+        The model's options (e.g. ``tau_s``, ``inverse``, ``c0a``), validated by building
+        the damper.
+    """
+
+    model: str = "ideal"
+    options: tuple = ()
+
+    def __post_init__(self) -> None:
+        options = self.options
+        if isinstance(options, dict):
+            options = tuple(options.items())
+        try:
+            options = tuple(sorted((str(k), v) for k, v in options))
+        except (TypeError, ValueError):
+            raise ParameterError(f"damper options must be name = value pairs, got "
+                                 f"{self.options!r}") from None
+        object.__setattr__(self, "options", options)
+        damper = self.build()  # validates the name and every option
+        object.__setattr__(self, "model", damper.name)
+
+    @property
+    def is_default(self) -> bool:
+        return self.model == "ideal" and not self.options
+
+    def build(self):
+        """The damper model this spec describes."""
+        from ..dampers import get_damper
+
+        return get_damper(self.model, **dict(self.options))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"model": self.model, **dict(self.options)}
+
+
+@dataclass(frozen=True)
 class LawParameters:
     """Parameters of the control-law family, SI units.
 
@@ -213,6 +262,8 @@ class ParameterSet:
     vehicle: VehicleParameters = field(default_factory=VehicleParameters)
     damper: DamperLimits = field(default_factory=DamperLimits)
     control: LawParameters = field(default_factory=LawParameters)
+    #: The damper model (default ``ideal``, the paper's); ``[damper] model`` in TOML.
+    damper_model: DamperModelSpec = field(default_factory=DamperModelSpec)
     source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; raildamp readings"
 
     def __post_init__(self) -> None:
@@ -220,6 +271,13 @@ class ParameterSet:
                           ("control", LawParameters)):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(f"{name} must be a {cls.__name__}")
+        spec = self.damper_model
+        if isinstance(spec, (str, dict)):
+            spec = DamperModelSpec(spec) if isinstance(spec, str) else DamperModelSpec(
+                spec.get("model", "ideal"), {k: v for k, v in spec.items() if k != "model"})
+            object.__setattr__(self, "damper_model", spec)
+        if not isinstance(spec, DamperModelSpec):
+            raise ParameterError("damper_model must be a DamperModelSpec")
 
     def replace(self, **changes: Any) -> "ParameterSet":
         """Return a copy with fields changed, by section or by field name.
@@ -230,7 +288,7 @@ class ParameterSet:
         sections: dict[str, dict[str, Any]] = {"vehicle": {}, "damper": {}, "control": {}}
         top: dict[str, Any] = {}
         for key, value in changes.items():
-            if key in ("vehicle", "damper", "control", "source"):
+            if key in ("vehicle", "damper", "control", "source", "damper_model"):
                 top[key] = value
                 continue
             for sec in sections:
@@ -253,13 +311,38 @@ class ParameterSet:
                 for f in dataclasses.fields(sec)]
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict (tuples as lists, ``None`` left out), as written to TOML."""
+        """Plain nested dict (tuples as lists, ``None`` left out), as written to TOML; a
+        damper model other than the default adds ``model`` and its options to ``damper``
+        (the model's parameters in a sub-table named after it, as in TOML)."""
         out: dict[str, Any] = {"source": self.source}
         for sec in ("vehicle", "damper", "control"):
-            d = dataclasses.asdict(getattr(self, sec))
+            d = dataclasses.asdict(getattr(self, sec)) if sec != "damper" else {
+                f.name: getattr(self.damper, f.name) for f in dataclasses.fields(self.damper)}
             out[sec] = {k: (list(v) if isinstance(v, tuple) else v)
                         for k, v in d.items() if v is not None}
+        if not self.damper_model.is_default:
+            out["damper"].update(damper_model_table(self.damper_model))
         return out
+
+
+#: Options of a damper model written at the top of ``[damper]`` (the rest go in its
+#: sub-table, ``[damper.bouc_wen]`` for ``bouc-wen``).
+DAMPER_TOP_KEYS = ("inverse", "tau_s")
+
+
+def damper_table_name(model: str) -> str:
+    """The sub-table of ``[damper]`` that holds a model's parameters."""
+    return model.replace("-", "_")
+
+
+def damper_model_table(spec: DamperModelSpec) -> dict[str, Any]:
+    """``model``, the top-level options and the sub-table of a spec, as in TOML."""
+    opts = dict(spec.options)
+    table: dict[str, Any] = {"model": spec.model}
+    table.update({k: opts.pop(k) for k in DAMPER_TOP_KEYS if k in opts})
+    if opts:
+        table[damper_table_name(spec.model)] = opts
+    return table
 
 
 def shiao_huynh_2024() -> ParameterSet:

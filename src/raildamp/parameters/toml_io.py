@@ -3,6 +3,19 @@
 Sections ``[vehicle]``, ``[damper]``, ``[control]`` hold the fields of
 :class:`VehicleParameters`, :class:`DamperLimits` and :class:`LawParameters` in SI units;
 missing keys keep the paper's defaults; unknown keys are errors with a "did you mean".
+
+``[damper]`` also selects the damper model (:class:`DamperModelSpec`): ``model = "NAME"``
+(``ideal``, ``lag``, ``bingham``, ``bouc-wen``), ``inverse`` (``continuous`` or
+``clipped``), ``tau_s`` (``lag``; ``bingham``'s command lag), and the model's parameters
+in the sub-table ``[damper.bingham]`` or ``[damper.bouc_wen]``, e.g.::
+
+    [damper]
+    model = "bouc-wen"
+    inverse = "clipped"
+
+    [damper.bouc_wen]
+    v_design = 0.5     # m/s
+    eta = 150.0        # 1/s
 """
 
 from __future__ import annotations
@@ -15,7 +28,8 @@ from typing import Any
 
 from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, did_you_mean
-from .sets import PARAMETER_UNITS, DamperLimits, LawParameters, ParameterSet, VehicleParameters
+from .sets import (DAMPER_TOP_KEYS, PARAMETER_UNITS, DamperLimits, DamperModelSpec,
+                   LawParameters, ParameterSet, VehicleParameters, damper_table_name)
 
 __all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "read_toml",
            "atomic_write_text"]
@@ -23,7 +37,30 @@ __all__ = ["load_parameters", "save_parameters", "parameters_from_dict", "read_t
 _SECTIONS = {"vehicle": VehicleParameters, "damper": DamperLimits, "control": LawParameters}
 
 #: Units for the comments of a saved file, in ASCII (``N*s/m``).
-_UNITS = {k: v.replace("·", "*") for k, v in PARAMETER_UNITS.items()}
+_UNITS = {**{k: v.replace("·", "*") for k, v in PARAMETER_UNITS.items()}, "tau_s": "s"}
+
+
+def _damper_model(section: dict[str, Any], base: DamperModelSpec) -> DamperModelSpec:
+    """The damper model of a ``[damper]`` table (its ``model``, top-level options and the
+    model's sub-table), starting from ``base``'s."""
+    model = str(section.get("model", base.model)).strip().lower()
+    options = dict(base.options) if model == base.model else {}
+    options.update({k: section[k] for k in DAMPER_TOP_KEYS if k in section})
+    from ..dampers import list_dampers
+
+    tables = {damper_table_name(cls.name): cls.name for cls in list_dampers()}
+    for key, value in section.items():
+        if isinstance(value, dict):
+            if key not in tables:
+                raise ConfigError(f"[damper] " + str(did_you_mean(key, list(tables),
+                                                                 what="damper model table")))
+            if tables[key] != model:
+                raise ConfigError(f"[damper.{key}] given, but the damper model is {model!r}")
+            options.update(value)
+    try:
+        return DamperModelSpec(model, options)
+    except ParameterError as exc:
+        raise ParameterError(f"[damper] {exc}") from None
 
 
 def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = None) -> ParameterSet:
@@ -38,9 +75,16 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
         if not isinstance(section, dict):
             raise ConfigError(f"[{name}] must be a table")
         fields = [f.name for f in dataclasses.fields(cls)]
+        model_keys: list[str] = []
+        if name == "damper":
+            model_keys = ["model", *DAMPER_TOP_KEYS]
+            kwargs["damper_model"] = _damper_model(section, base.damper_model)
+            section = {k: v for k, v in section.items()
+                       if k not in model_keys and not isinstance(v, dict)}
         for key in section:
             if key not in fields:
-                raise ConfigError(f"[{name}] " + str(did_you_mean(key, fields, what="key")))
+                raise ConfigError(f"[{name}] " + str(did_you_mean(key, fields + model_keys,
+                                                                 what="key")))
         try:
             kwargs[name] = dataclasses.replace(getattr(base, name), **section)
         except ParameterError as exc:
@@ -76,9 +120,16 @@ def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:
         if section == "source":
             continue
         lines.append(f"[{section}]")
+        tables = {k: v for k, v in values.items() if isinstance(v, dict)}
         for key, value in values.items():
-            lines.append(f"{key} = {_toml_value(value)}  # {_UNITS.get(key, '')}")
+            if key not in tables:
+                lines.append(f"{key} = {_toml_value(value)}  # {_UNITS.get(key, '')}".rstrip(
+                    " #"))
         lines.append("")
+        for key, table in tables.items():  # a damper model's parameters (SI units)
+            lines.append(f"[{section}.{key}]")
+            lines.extend(f"{k} = {_toml_value(v)}" for k, v in table.items())
+            lines.append("")
     atomic_write_text(path, "\n".join(lines))
 
 

@@ -59,29 +59,35 @@ def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequenc
     """Refuse a step too large for the fastest mode (RK4 stability) or for the input.
 
     The modes come from the model's linearisation (:meth:`VehicleModel.linearise`) with
-    every damper at each coefficient the laws can set (``cmin``, ``cmax``, ``cs``), and
-    from the damper model's and sensor chain's own rates.
+    every damper at each coefficient the laws can set (``cmin``, ``cmax``, ``cs``) and the
+    damper model's stiffest incremental coefficient, and from the damper model's and
+    sensor chain's own rates. ``damper=None``: each parameter set's own damper model.
 
     Raises
     ------
     StepSizeError
         If ``max |λ|·dt > 2.5``, or the input has fewer than 10 steps per period.
     """
-    model, damper, sensors = get_model(model), get_damper(damper), get_sensors(sensors)
+    model, sensors = get_model(model), get_sensors(sensors)
+    given = None if damper is None else get_damper(damper)
     speed_m_s = None if speed_kmh is None else float(speed_kmh) / 3.6
     seen = set()
     for p in params_list:
-        key = (model.pack(p).tobytes(), p.vehicle, p.damper)
+        key = (model.pack(p).tobytes(), p.vehicle, p.damper, p.damper_model)
         if key in seen:
             continue
         seen.add(key)
+        damper = given if given is not None else p.damper_model.build()
+        coefficients = (p.damper.cmin, p.damper.cmax, p.vehicle.secondary_damping,
+                        *damper.step_check_coefficients(p))
         lam = max(model.linearise(p, c, speed_m_s=speed_m_s).fastest_eigenvalue_magnitude()
-                  for c in (p.damper.cmin, p.damper.cmax, p.vehicle.secondary_damping))
+                  for c in coefficients)
         lam = max(lam, damper.fastest_rate(p), sensors.fastest_rate(p))
         if lam * dt > RK4_STABILITY_LIMIT:
             raise StepSizeError(
-                f"dt = {dt:g} s is too large for the fastest mode (|λ| = {lam:.4g} rad/s): "
-                f"RK4 needs |λ|·dt <= {RK4_STABILITY_LIMIT}, i.e. dt <= "
+                f"dt = {dt:g} s is too large for the fastest mode (|λ| = {lam:.4g} rad/s"
+                f"{'' if damper.name == 'ideal' else ', with the ' + damper.name + ' damper'}"
+                f"): RK4 needs |λ|·dt <= {RK4_STABILITY_LIMIT}, i.e. dt <= "
                 f"{RK4_STABILITY_LIMIT / lam:.3g} s")
     if max_frequency_hz > 0 and max_frequency_hz * dt > 0.1:
         raise StepSizeError(
@@ -135,9 +141,12 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         Parameters for laws given by name (default: the paper's).
     model : str or VehicleModel, optional
         The vehicle model (default ``"quarter-lateral"``, the paper's).
-    damper : str or DamperModel, optional
-        How the law's coefficient becomes a force on every damper of the model (default
-        ``"ideal"``: at once and exactly).
+    damper : str, dict or DamperModel, optional
+        How the law's coefficient becomes a force on every damper of the model: a name
+        (built with its defaults), a spec ``{"model": NAME, **options}`` or a damper.
+        Default: the parameter sets' ``damper_model`` (``[damper] model`` in TOML; all
+        controllers of a batch must name the same one), ``"ideal"`` unless set: at once
+        and exactly.
     sensors : str or SensorChain, optional
         What the laws see of the vehicle (default ``"perfect"``: the true signals).
     speed_kmh : float, optional
@@ -215,13 +224,16 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         from ..errors import did_you_mean
 
         raise ParameterError(str(did_you_mean(engine, ENGINES, what="engine")))
-    model, damper, sensors = get_model(model), get_damper(damper), get_sensors(sensors)
+    model, sensors = get_model(model), get_sensors(sensors)
+    damper = _batch_damper(damper, controllers)
     speed_m_s = None
     if speed_kmh is not None:
         speed_m_s = _positive("speed_kmh", speed_kmh) / 3.6
     check_step_size([c.params for c in controllers], dt, excitation.max_frequency_hz(),
                     model=model, damper=damper, sensors=sensors, speed_kmh=speed_kmh)
 
+    for p in {c.params.damper for c in controllers}:
+        damper.check_limits(_with_limits(controllers, p))
     n_ctrl, n_case = len(controllers), excitation.n_cases
     k_offset = 0
     if continue_from is not None:
@@ -254,6 +266,10 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
                            sensors=sensors, speeds_m_s=_case_speeds(excitation, speed_m_s),
                            **run)
     raw, final_state, history, signals, hist_names = out
+    if not fast and damper.n_states:
+        nq, nd, nzd = len(model.coordinates), len(model.dampers), damper.n_states
+        z = final_state[..., 2 * nq:2 * nq + nd * nzd]
+        damper.check_final_states(z.reshape(z.shape[:-1] + (nd, nzd)), dt)
     t_end = time.perf_counter()
 
     n = n_ctrl * n_case
@@ -291,6 +307,23 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
             result.raw[i, j, [K.OUT_SUM_Y1_SQ, K.OUT_SUM_V1_SQ, K.OUT_SUM_A1_SQ]] = np.nan
             result.raw[i, j, K.N_OUT:] = np.nan
     return result
+
+
+def _batch_damper(damper, controllers):
+    """The damper model of a batch: the one given, else the controllers' parameter sets'
+    (one for the whole batch)."""
+    if damper is not None:
+        return get_damper(damper)
+    specs = {c.params.damper_model for c in controllers}
+    if len(specs) > 1:
+        names = ", ".join(sorted(f"{s.model} {dict(s.options)}" for s in specs))
+        raise ParameterError(f"one batch runs one damper model; its parameter sets name "
+                             f"{len(specs)}: {names}")
+    return specs.pop().build()
+
+
+def _with_limits(controllers, limits):
+    return next(c.params for c in controllers if c.params.damper == limits)
 
 
 def uses_quarter_kernel(model, damper, sensors, controllers) -> bool:
