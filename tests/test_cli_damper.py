@@ -100,3 +100,22 @@ def test_sweep_runs_the_damper_of_the_options_and_of_the_parameter_toml(tmp_path
             rows[name] = float(next(csv.DictReader(fh))["rms_acceleration_m_s2"])
     assert rows["lag-toml"] == rows["lag-cli"] != rows["ideal"]
     assert abs(rows["lag-override"] / rows["ideal"] - 1) < abs(rows["lag-cli"] / rows["ideal"] - 1)
+
+
+@pytest.mark.parametrize("argv", [
+    ["ride", "--law", "sh", "--duration", "20", "--seed", "1"],
+    ["tune", "--law", "new-sh", "--budget", "8", "--freqs", "1.5,6.6", "--duration", "2"],
+    ["reproduce", "--quick"],
+    ["study", "examples/study_load.toml"],
+])
+def test_every_simulating_command_takes_the_damper_and_refuses_its_step(tmp_path, capsys,
+                                                                         monkeypatch, argv):
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    out = tmp_path / "out"
+    code, text, err = run_cli(capsys, *argv, "--damper", "bouc-wen", "--inverse", "clipped",
+                              "--out", str(out) + (".csv" if argv[0] == "ride" else ""))
+    assert code == 2 and err.count("\n") == 1, err
+    assert "with the bouc-wen damper): RK4 needs |λ|·dt <= 2.5, i.e. dt <= 6.08e-05 s" in err
+    assert not list(tmp_path.iterdir())

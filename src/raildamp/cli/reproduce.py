@@ -87,6 +87,14 @@ def run(args: argparse.Namespace) -> int:
                           "models with sweep, ride, tune or study")
     params = resolve_parameters(args)
     settings = quick_settings() if args.quick else paper_settings()
+    from ..errors import StepSizeError
+    from ..simulate import check_step_size
+
+    try:  # before anything runs: reproduce keeps the paper's step
+        check_step_size([params], settings.dt, max(settings.frequency_hz))
+    except StepSizeError as exc:
+        raise StepSizeError(f"{exc} (reproduce runs the paper's dt = {settings.dt:g} s; "
+                            f"simulate this damper with sweep --dt)") from None
     n_runs = 1 + sum(v.needs_run for v in settings.variants)
     print(f"raildamp reproduce: {'quick look' if args.quick else 'full run'}, 7 laws × "
           f"{plural(len(settings.frequency_hz), 'frequency', 'frequencies')} × "

@@ -67,6 +67,10 @@ def run(args: argparse.Namespace) -> int:
 
         config = dataclasses.replace(config, base=apply_damper_options(config.base, args))
     groups = config.groups()  # validates every combination before anything runs
+    from ..simulate import check_step_size
+
+    check_step_size([g["params"] for g in groups], config.simulation["dt"],
+                    max(config.frequency_hz), model=config.simulation.get("model"))
     if args.parquet:
         _require_pyarrow()
     out = args.out or f"study-{config.name}"

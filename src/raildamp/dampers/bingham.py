@@ -33,6 +33,7 @@ from ..errors import ParameterError
 from ..models.base import Signal
 from .base import register_damper
 from .commanded import REFERENCE_VELOCITY_M_S, CommandedDamper
+from .inverse import direct_command
 
 # packed parameters
 P_C0, P_FY0, P_FY_SLOPE, P_VMAX, P_RATE, P_VEPS, P_INVERSE = range(7)
@@ -51,12 +52,10 @@ def bingham_force(c_cmd, d, vr, z, iz, p):
 def bingham_command(c_cmd, f, vr, p):
     """The command voltage [V] the inverse model (``p[P_INVERSE]``) sets."""
     vmax = p[P_VMAX]
-    code = p[P_INVERSE]
-    if code == 0.0:  # none: the law's output is the voltage
-        return min(max(c_cmd, 0.0), vmax)
+    v = direct_command(p[P_INVERSE], c_cmd, f, vr, vmax)
+    if v >= 0.0:
+        return v
     f_des = c_cmd * vr
-    if code == 1.0:  # clipped-optimal (Dyke et al. 1996)
-        return vmax if (f_des - f) * f > 0.0 else 0.0
     # continuous: fy(v)·tanh(vr/v_eps) = (c_cmd − c0)·vr, i.e. fy = (c_cmd − c0)·r with
     # r = vr/tanh(vr/v_eps) (-> v_eps as vr -> 0: the map is smooth through vr = 0)
     x = vr / p[P_VEPS]

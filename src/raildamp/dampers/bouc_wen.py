@@ -63,6 +63,7 @@ from ..errors import StepSizeError
 from ..models.base import Signal
 from .base import register_damper
 from .commanded import CommandedDamper
+from .inverse import direct_command
 
 #: Spencer et al. (1997), Table 1, in SI units (N, m, s, V).
 SPENCER_1997 = {"c0a": 2100.0, "c0b": 350.0, "k0": 4690.0, "c1a": 28300.0, "c1b": 295.0,
@@ -121,12 +122,10 @@ def bouc_wen_force(c_cmd, d, vr, z, iz, p):
 def bouc_wen_command(c_cmd, f, d, vr, z, iz, p):
     """The command voltage [V] the inverse model (``p[P_INVERSE]``) sets."""
     vmax = p[P_VMAX]
-    code = p[P_INVERSE]
-    if code == 0.0:  # none: the law's output is the voltage
-        return min(max(c_cmd, 0.0), vmax)
+    v = direct_command(p[P_INVERSE], c_cmd, f, vr, vmax)
+    if v >= 0.0:
+        return v
     f_des = c_cmd * vr
-    if code == 1.0:  # clipped-optimal (Dyke et al. 1996)
-        return vmax if (f_des - f) * f > 0.0 else 0.0
     # continuous: F(v) = c1(v)·N(v)/D(v) + k1(x − x0) at the present z, y, with N, D linear
     # in v: solve c1(v)·N(v) − G·D(v) = 0 (G = F_des − k1(x − x0)) on [0, v_max]
     zz = z[iz]

@@ -23,9 +23,10 @@ driven by a voltage (``bingham``, ``bouc-wen``) computes its command voltage ``v
 
 from __future__ import annotations
 
+from .._jit import jit
 from ..errors import did_you_mean
 
-__all__ = ["INVERSE_MODELS", "DEFAULT_INVERSE", "inverse_code"]
+__all__ = ["INVERSE_MODELS", "DEFAULT_INVERSE", "inverse_code", "direct_command"]
 
 #: Inverse model names and their codes in a damper's packed parameters.
 INVERSE_MODELS = {"none": 0, "clipped": 1, "continuous": 2}
@@ -41,3 +42,14 @@ def inverse_code(name) -> int:
     if key not in INVERSE_MODELS:
         raise did_you_mean(str(name), list(INVERSE_MODELS), what="inverse model")
     return INVERSE_MODELS[key]
+
+
+@jit(forceinline=True)
+def direct_command(code, c_cmd, f, vr, vmax):
+    """The command [V] of the ``none`` and ``clipped`` inverse models (``code`` 0, 1), the
+    same for every damper; -1 for ``continuous``, which is the damper's own inversion."""
+    if code == 0.0:  # none: the law's output is the voltage
+        return min(max(c_cmd, 0.0), vmax)
+    if code == 1.0:  # clipped-optimal (Dyke et al. 1996)
+        return vmax if (c_cmd * vr - f) * f > 0.0 else 0.0
+    return -1.0
