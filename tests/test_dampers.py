@@ -236,3 +236,21 @@ def test_damper_model_travels_in_the_parameter_toml(tmp_path):
     assert res.settings["damper"] == {"name": "lag", "description": res.settings["damper"][
         "description"], "tau_s": 0.01}
     assert math.isclose(REFERENCE_VELOCITY_M_S, 2 * math.pi * 2.5 * 0.01)
+
+
+def test_damper_spec_is_plain_data_that_travels_to_workers():
+    import pickle
+
+    params = PARAMS.replace(damper_model=DamperModelSpec("bingham", {"inverse": "clipped",
+                                                                      "tau_s": 0.01}))
+    assert pickle.loads(pickle.dumps(params)) == params
+    assert hash(params.damper_model) == hash(pickle.loads(pickle.dumps(params.damper_model)))
+    assert params.to_dict()["damper"] == {"cmin": 3333.0, "cmax": 50000.0, "model": "bingham",
+                                          "inverse": "clipped", "tau_s": 0.01}
+    assert "model" not in PARAMS.to_dict()["damper"]  # the default writes what it wrote
+    # a spec and a name build the same damper
+    assert get_damper({"model": "lag", "tau_s": 0.01}).tau_s == 0.01
+    with pytest.raises(UnknownNameError, match="did you mean 'tau_s'"):
+        get_damper("lag", tau=0.01)
+    with pytest.raises(UnknownNameError, match="the ideal damper takes no options"):
+        DamperModelSpec("ideal", {"tau_s": 0.01})

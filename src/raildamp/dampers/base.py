@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import did_you_mean
+from ..errors import UnknownNameError, did_you_mean
 from ..models.base import Signal
 
 __all__ = ["DamperModel", "register_damper", "get_damper", "list_dampers", "DEFAULT_DAMPER"]
@@ -115,12 +115,17 @@ def get_damper(name: "str | DamperModel | None" = None, **options) -> DamperMode
     key = DEFAULT_DAMPER if name is None else str(name).strip().lower()
     if key not in _DAMPERS:
         raise did_you_mean(str(name), list(_DAMPERS), what="damper model")
-    try:
-        return _DAMPERS[key](**options)
-    except TypeError as exc:  # an option the model does not take
-        from ..errors import ParameterError
+    cls = _DAMPERS[key]
+    import inspect
 
-        raise ParameterError(f"damper {key!r}: {exc}") from None
+    params = inspect.signature(cls.__init__).parameters
+    if not any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        known = [n for n in params if n != "self"]
+        for option in options:
+            if option not in known:
+                raise did_you_mean(option, known, what=f"{key} damper option") if known else \
+                    UnknownNameError(f"the {key} damper takes no options, got {option!r}")
+    return cls(**options)
 
 
 def _register_builtin() -> None:
