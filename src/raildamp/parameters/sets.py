@@ -316,8 +316,7 @@ class ParameterSet:
         (the model's parameters in a sub-table named after it, as in TOML)."""
         out: dict[str, Any] = {"source": self.source}
         for sec in ("vehicle", "damper", "control"):
-            d = dataclasses.asdict(getattr(self, sec)) if sec != "damper" else {
-                f.name: getattr(self.damper, f.name) for f in dataclasses.fields(self.damper)}
+            d = dataclasses.asdict(getattr(self, sec))
             out[sec] = {k: (list(v) if isinstance(v, tuple) else v)
                         for k, v in d.items() if v is not None}
         if not self.damper_model.is_default:
