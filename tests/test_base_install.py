@@ -98,6 +98,9 @@ def test_every_command_runs_on_the_base_install(base_env):
     run("reproduce", "--quick", "--out", "repro", timeout=900)
     assert (root / "repro" / "report.html").is_file()
     assert "W1" in run("bench", "--help").stdout
+    assert "peak force" in run("damper", "--model", "bouc-wen", "--voltage-v", "1", "--cycles",
+                               "2", "--out", "loop.csv", "--plot").stdout
+    assert (root / "loop.csv").is_file() and (root / "loop.png").is_file()
     python, _ = base_env
     # the suite lives in the checkout's benchmarks/: it imports with the base install
     subprocess.run([str(python), "-c", "import sys; sys.path.insert(0, 'benchmarks'); "
