@@ -41,6 +41,7 @@ TARGETS = {
     "W3 steps/s on one core": (">=", 20e6),
     "import raildamp [s]": ("<=", 0.5),
     "first run, empty cache [s]": ("<=", 20.0),
+    "write / simulate time, result rows": ("<=", 1.0),
 }
 
 
@@ -265,6 +266,11 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
     if "cold_s" in extra:
         lines.append(f"first run with an empty compile cache (raildamp sweep --law all --count "
                      f"200, compile + 100 s runs): {extra['cold_s']:.1f} s")
+    if "write" in extra:
+        w = extra["write"]
+        lines.append(f"results writer: {w['rows']:,} rows (sh, 10 steps each) simulated in "
+                     f"{w['simulate_s']:.2f} s, written as CSV ({w['bytes'] / 2**20:.0f} MiB) "
+                     f"in {w['write_s']:.2f} s")
     lines += ["", *targets_header(mach, quick)]
     measured = measured_targets(rows, extra)
     for name, (op, limit) in TARGETS.items():
@@ -316,6 +322,9 @@ def measured_targets(rows: list[Row], extra: dict) -> dict:
         out["import raildamp [s]"] = extra["import_s"]
     if "cold_s" in extra:
         out["first run, empty cache [s]"] = extra["cold_s"]
+    if "write" in extra:
+        out["write / simulate time, result rows"] = (extra["write"]["write_s"]
+                                                     / extra["write"]["simulate_s"])
     return out
 
 
@@ -324,10 +333,11 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
         progress=None) -> dict:
     """Run the suite and print the report; returns the results as a dictionary.
 
-    ``progress(done, total)`` is called after each step (a workload, the import timing,
-    the cold start)."""
-    from raildamp.studies.bench import count_operations
+    ``progress(done, total)`` is called after each step (a workload, the results writer,
+    the import timing, the cold start)."""
+    from raildamp.studies.bench import count_operations, write_speed
 
+    custom = suite is not None  # the tests' miniature suite: a miniature writer line too
     suite = W.workloads(quick=quick) if suite is None else suite
     repeats = repeats or (3 if quick else 5)
     cold = (not quick) if cold is None else cold
@@ -335,14 +345,17 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
     extra = {"clock_ghz": measured_clock_ghz()}
     laws = sorted({law for wl in suite for law in wl.laws})
     counts = {law: count_operations(law) for law in laws}
-    steps = len(suite) + 1 + bool(cold)
+    steps = len(suite) + 2 + bool(cold)
     report_step = progress or (lambda done, total: None)
     rows = []
     for wl in suite:
         rows.append(run_workload(wl, repeats=repeats, counts=counts))
         report_step(len(rows), steps)
-    extra["import_s"] = import_time(import_repeats)
+    extra["write"] = write_speed(W.WRITE_ROWS_TINY if custom else
+                                 W.WRITE_ROWS_QUICK if quick else W.WRITE_ROWS)
     report_step(len(rows) + 1, steps)
+    extra["import_s"] = import_time(import_repeats)
+    report_step(len(rows) + 2, steps)
     if cold:
         extra["cold_s"] = cold_start()
         report_step(steps, steps)
@@ -352,7 +365,9 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
               "workloads": [{**asdict(r), "ns_per_step": r.ns_per_step} for r in rows],
               "targets": measured_targets(rows, extra)}
     if json_path:
-        Path(json_path).write_text(json.dumps(result, indent=1, default=float))
+        from raildamp._io import atomic_write_text
+
+        atomic_write_text(json_path, json.dumps(result, indent=1, default=float))
     return result
 
 

@@ -1,19 +1,21 @@
 """The ``raildamp`` command line: ``main(argv=None) -> int``.
 
 Each subcommand lives in its own module with ``add_parser(subparsers)`` and ``run(args)``.
-Errors raised on purpose (``RaildampError``) and bad options print one line on stderr and
-exit with code 2, without a traceback.
+Errors raised on purpose (``RaildampError``), bad options and any ``OSError`` while writing
+print one line on stderr and exit with code 2, without a traceback; an interrupt (SIGINT)
+anywhere, start-up included, prints one line and exits with code 130.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 
+# raildamp/__init__ has loaded these already; anything slower is imported inside main(),
+# where an interrupt is one line (argparse too)
 from .._version import __version__
 from ..errors import RaildampError
 
-__all__ = ["main"]
+__all__ = ["main", "entry_point"]
 
 
 def _subcommand_modules() -> list[str]:
@@ -23,13 +25,13 @@ def _subcommand_modules() -> list[str]:
     return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit code 2
-        self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser() -> "argparse.ArgumentParser":
+    import argparse
     import importlib
+
+    class _Parser(argparse.ArgumentParser):
+        def error(self, message: str):  # one line, exit code 2
+            self.exit(2, f"{self.prog}: error: {message}\n")
 
     parser = _Parser(prog="raildamp", description="Semi-active suspension control of railway "
                      "vehicles: control laws, a fast batched simulator, metrics.")
@@ -41,6 +43,53 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # also while importing the subcommands or parsing
+        return _interrupted()
+
+
+def entry_point() -> None:
+    """The ``raildamp`` program: :func:`main` on ``sys.argv``, then exit with its code.
+
+    After an interrupt the process ends with ``os._exit(130)``: once any C code has seen the
+    KeyboardInterrupt (numba's import does), the interpreter would otherwise end itself
+    with SIGINT (exit status -2) although the interrupt was handled.
+    """
+    import os
+
+    sys.unraisablehook = _unraisable_interrupt(sys.unraisablehook)
+    code = main()
+    if code == 130:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    sys.exit(code)
+
+
+def _unraisable_interrupt(default):
+    """An interrupt inside a C callback (llvmlite's, while numba compiles) is "ignored" by
+    Python; raise it again in the main thread instead, so it ends the run as any other."""
+    def hook(unraisable):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            import _thread
+
+            _thread.interrupt_main()
+            return
+        default(unraisable)
+
+    return hook
+
+
+def _interrupted() -> int:
+    print("raildamp: interrupted", file=sys.stderr)
+    return 130
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -49,17 +98,56 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "run", None):
         parser.print_help()
         return 2
+    command = args.command
     try:
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        sys.stdout.flush()  # a full disk or closed pipe shows here, not at exit
+        return code
     except RaildampError as exc:
-        print(f"raildamp {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _error(command, str(exc))
     except KeyboardInterrupt:
-        print("raildamp: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted()
     except BrokenPipeError:
+        _silence_stdout()
         return 0
+    except OSError as exc:
+        from .._io import os_reason
+
+        where = exc.filename if exc.filename is not None else _stdout_name(exc)
+        return _error(command, f"cannot write {where}: {os_reason(exc)}")
+    except MemoryError:
+        return _error(command, "out of memory; use a smaller size")
+
+
+def _error(command: str, message: str) -> int:
+    _silence_stdout()  # what is left in stdout's buffer must not fail again at exit
+    print(f"raildamp {command}: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _stdout_name(exc: OSError) -> str:
+    return "<stdout>" if exc.errno is not None else "output"
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so the interpreter's final flush cannot fail (Python's
+    advice for a closed pipe; the same holds for a full disk)."""
+    import os
+
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a captured or replaced stdout
+        return
+    try:
+        sys.stdout.flush()
+    except OSError:
+        pass
+    else:
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry_point()

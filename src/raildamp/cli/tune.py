@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_damper_options, add_dask_options, add_model_options, add_frequency_options, add_parameter_options, add_simulation_options,
-                      frequencies, number, number_list, positive_int, positive_number,
-                      plural, progress_bar, resolve_parameters, simulation_kwargs)
+from ._common import (add_damper_options, add_dask_options, add_force_option, add_frequency_options,
+                      add_model_options, add_parameter_options, add_simulation_options,
+                      check_output, frequencies, number, number_list, plural, positive_int,
+                      positive_number, progress_bar, resolve_parameters, simulation_kwargs)
 
 HELP = "optimise a law's parameters (α, β, thresholds, fc/fcn, csky) on an objective"
 DESCRIPTION = """\
@@ -20,10 +21,13 @@ others a law reads (cgnd, hybrid_weight, fsa). Each generation is one compiled b
 law's unset fc/fcn there is the crossover of its component laws on the paper's protocol,
 as in every command (docs/conventions.md), and stderr and summary.json say which.
 
-Writes to --out DIR: history.csv (every evaluation), summary.json (objective_default,
-objective_best, best parameters), best.toml (for sweep --params), convergence.png, and
-checkpoint.pkl after every generation: running the same command again continues from it,
-even after kill -9; a larger --budget extends a finished run.
+Writes to --out DIR (created if missing; its parent folder must exist): history.csv (every
+evaluation), summary.json (objective_default, objective_best, best parameters), best.toml
+(for sweep --params), convergence.png, and checkpoint.npz (data only) after every
+generation: running the same command again continues from it, even after kill -9; a
+larger --budget extends a finished run. A run locks DIR (tune.lock): a second run on it
+stops with the first one's PID. On Dask, a generation that returns nothing within
+--dask-timeout is submitted once more, then the run stops (finished generations are kept).
 
 objectives: mean-transmissibility, max-transmissibility (over the frequency grid),
 rms-acceleration (carbody, over the grid; --weights per frequency), comfort (W_d-weighted
@@ -103,7 +107,10 @@ def add_parser(subparsers) -> None:
     opts.add_argument("--restart", action="store_true",
                      help="discard a checkpoint in --out instead of resuming it")
     add_dask_options(opts)
+    opts.add_argument("--dask-timeout", type=positive_number, default=None, metavar="S",
+                      help="longest wait for one generation on Dask [s] (default 600)")
     opts.add_argument("--no-plot", action="store_true", help="skip convergence.png")
+    add_force_option(opts)
     p.set_defaults(run=run)
 
 
@@ -115,8 +122,10 @@ def build_config(args: argparse.Namespace):
 
     law = get_law(args.law).name
     freqs = frequencies(args)
-    if args.seed < 0 or args.track_seed < 0:
-        raise ParameterError("seeds must be non-negative integers")
+    for flag, seed in (("--seed", args.seed), ("--track-seed", args.track_seed)):
+        if not 0 <= seed < 2 ** 32:
+            raise ParameterError(f"{flag} must be a whole number from 0 to 2**32 - 1, "
+                                 f"got {seed}")
     objective = make_objective(args.objective, frequency_hz=freqs, amplitude=args.amplitude,
                                weights=args.weights, speed_kmh=args.speed_kmh,
                                spectrum=args.spectrum, track_seed=args.track_seed,
@@ -134,30 +143,38 @@ def build_config(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..studies.distributed import open_executor
+    from ..studies.distributed import DEFAULT_TIMEOUT_S, open_executor
     from ..studies.selector import describe_selectors
     from ..studies.tune import check_resumable, run_tune
 
     if args.dask and args.model_file:
         raise ConfigError("--model-file cannot be used with --dask (the workers would not "
                           "have the model); register the model in a package the workers import")
+    _check_size(args)
     config = build_config(args)
     config.check_step_size()
-    out = args.out or f"tune-{config.law}-{config.objective.name}"
+    out = args.out if args.out is not None else f"tune-{config.law}-{config.objective.name}"
+    check_output(out, folder=True)
+    if args.dask_timeout is not None and args.dask is None:
+        raise ConfigError("--dask-timeout applies with --dask only")
     if not args.restart:
         check_resumable(config, out)  # a different configuration: one-line error, now
-    print(f"tune {config.law} on {config.objective.name}: "
-          f"{plural(config.space.dimension, 'variable')} "
-          f"({', '.join(v.name for v in config.space.variables)}), {config.optimizer} "
-          f"popsize {config.popsize}, budget {config.budget}, seed {config.seed} -> {out}",
-          file=sys.stderr)
-    with open_executor(args.dask, workers=args.workers) as executor, \
+    # the executor first: a bad --dask address is one line, before anything else is said
+    with open_executor(args.dask, workers=args.workers,
+                       timeout_s=args.dask_timeout or DEFAULT_TIMEOUT_S) as executor, \
             progress_bar("tune", unit="eval") as bar:
+        def banner() -> None:  # once the folder is locked: a busy folder is one line
+            print(f"tune {config.law} on {config.objective.name}: "
+                  f"{plural(config.space.dimension, 'variable')} "
+                  f"({', '.join(v.name for v in config.space.variables)}), "
+                  f"{config.optimizer} popsize {config.popsize}, budget {config.budget}, "
+                  f"seed {config.seed} -> {out}", file=sys.stderr)
+
         result = run_tune(config, out, executor=executor, restart=args.restart,
                           progress=lambda done, total, best: bar(done, total, best=best),
-                          plot=not args.no_plot)
+                          plot=not args.no_plot, on_start=banner)
     if result.resumed:
-        print(f"resumed from {out}/checkpoint.pkl", file=sys.stderr)
+        print(f"resumed from {out}/checkpoint.npz", file=sys.stderr)
     for line in describe_selectors(result.selector_frequencies):
         print(f"default {line}", file=sys.stderr)
     print(f"{plural(result.evaluations, 'evaluation')} in "
@@ -173,3 +190,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {name} = {text}")
     return 0
 
+
+def _check_size(args) -> None:
+    """Refuse a budget or population that cannot fit (history in memory, steps to run)."""
+    from ..simulate.limits import check_size, sweep_bytes
+
+    n_freqs = len(args.freqs) if args.freqs is not None else args.count
+    per_eval = args.tracks if args.objective == "comfort" else n_freqs
+    pop = args.popsize or 1
+    steps = round(args.duration / args.dt)
+    check_size(f"--budget {args.budget} evaluations ({pop if args.popsize else 'default'} per "
+               f"generation) × {per_eval} scenarios × {args.duration:g} s",
+               memory_bytes=args.budget * 1000.0 + sweep_bytes(pop * per_eval),
+               scenario_steps=float(args.budget) * per_eval * steps,
+               hint="use a smaller --budget or --popsize", force=args.force)
