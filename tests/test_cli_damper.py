@@ -58,6 +58,7 @@ def test_damper_works_for_every_model_and_plots(tmp_path, capsys):
      "did you mean 'clipped'"),
     (["--model", "bouc-wen", "--voltage-v", "1", "--steps-per-cycle", "100"],
      "use at least 4444"),
+    (["--model", "bouc-wen", "--voltage-v", "1", "--cycles", "201"], "at most 200"),
 ])
 def test_damper_bad_input_is_one_line_and_no_file(tmp_path, capsys, argv, message):
     out = tmp_path / "loop.csv"

@@ -22,6 +22,10 @@ example: raildamp damper --model bouc-wen --amplitude-m 0.01 --frequency-hz 2.5 
              --voltage-v 1.0 --cycles 4 --out loop.csv --plot
 """
 
+#: The most cycles and CSV rows one run writes (a loop settles within a few cycles).
+MAX_CYCLES = 200
+MAX_ROWS = 2e7
+
 #: The commands of ``--plot``: fractions of ``v_max`` (voltage-driven) or of ``[cmin, cmax]``.
 _PLOT_FRACTIONS = (0.0, 0.25, 0.5, 1.0)
 
@@ -154,9 +158,18 @@ def run(args: argparse.Namespace) -> int:
     from ..parameters import ParameterSet, load_parameters
     from .track import plot_path, require_matplotlib
 
-    if args.out and not args.out.lower().endswith(".csv"):
-        raise ConfigError(f"--out must end in .csv, got {args.out!r}")
+    from ._common import check_output
+
+    check_output(args.out, suffixes=(".csv",))
     plot = plot_path(args.plot, args.out)
+    check_output(plot, suffixes=(".png", ".pdf", ".svg"), option="--plot")
+    steps = (args.steps_per_cycle or 0) * args.cycles
+    if args.cycles > MAX_CYCLES:
+        raise ConfigError(f"--cycles must be at most {MAX_CYCLES} (a loop settles within a "
+                          f"few cycles), got {args.cycles}")
+    if steps > MAX_ROWS:
+        raise ConfigError(f"--cycles × --steps-per-cycle = {steps} rows; at most "
+                          f"{MAX_ROWS:.0e}")
     if plot:
         require_matplotlib()
     params = load_parameters(args.params) if args.params else ParameterSet()
