@@ -6,6 +6,7 @@ import argparse
 import sys
 import time
 
+from ..errors import ConfigError
 from ._common import (add_damper_options, add_model_options, add_parameter_options, check_output,
                       plural, progress_bar, resolve_model, resolve_parameters)
 
