@@ -6,8 +6,9 @@ import argparse
 import sys
 import time
 
-from ._common import (add_model_options, add_parameter_options, check_output, plural,
-                      progress_bar, resolve_model, resolve_parameters)
+from ..errors import ConfigError
+from ._common import (add_damper_options, add_model_options, add_parameter_options, check_output,
+                      plural, progress_bar, resolve_model, resolve_parameters)
 
 HELP = "reproduce the paper end to end: sweeps, claims, sensitivity, figures, report"
 DESCRIPTION = """\
@@ -51,6 +52,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--log-frequency", action="store_true",
                    help="log frequency axes in the figures (default linear, as the paper)")
     add_model_options(p, model_file=False)
+    add_damper_options(p)
     add_parameter_options(p)
     p.set_defaults(run=run)
 
@@ -88,6 +90,14 @@ def run(args: argparse.Namespace) -> int:
                           "models with sweep, ride, tune or study")
     params = resolve_parameters(args)
     settings = quick_settings() if args.quick else paper_settings()
+    from ..errors import StepSizeError
+    from ..simulate import check_step_size
+
+    try:  # before anything runs: reproduce keeps the paper's step
+        check_step_size([params], settings.dt, max(settings.frequency_hz))
+    except StepSizeError as exc:
+        raise StepSizeError(f"{exc} (reproduce runs the paper's dt = {settings.dt:g} s; "
+                            f"simulate this damper with sweep --dt)") from None
     n_runs = 1 + sum(v.needs_run for v in settings.variants)
     print(f"raildamp reproduce: {'quick look' if args.quick else 'full run'}, 7 laws × "
           f"{plural(len(settings.frequency_hz), 'frequency', 'frequencies')} × "

@@ -6,9 +6,10 @@ import argparse
 import sys
 
 from ..errors import ConfigError, ParameterError
-from ._common import (add_force_option, add_law_option, add_model_options, add_parameter_options, check_output,
-                      number, number_list, plural, positive_int, positive_number, progress_bar,
-                      resolve_parameters, simulation_kwargs)
+from ._common import (add_damper_options, add_force_option, add_law_option, add_model_options,
+                      add_parameter_options, check_output, number, number_list, plural,
+                      positive_int, positive_number, progress_bar, resolve_parameters,
+                      simulation_kwargs)
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
@@ -62,6 +63,7 @@ def add_parser(subparsers) -> None:
     sim.add_argument("--settle", type=number, default=10.0,
                      help="initial time left out of every metric [s] (default 10)")
     add_model_options(p)
+    add_damper_options(p)
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write .csv or .json instead of stdout (its "
                    "folder must exist)")
