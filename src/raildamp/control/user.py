@@ -54,16 +54,18 @@ class UserLaw:
             what = (f"the plain Python function {self.kernel.__name__!r}"
                     if callable(self.kernel) else f"{type(self.kernel).__name__} {self.kernel!r}")
             raise ParameterError(
-                f"UserLaw {self.name!r}: the law must be a @numba.njit function "
-                f"c = law(d, vr, v_body, a_body, p), got {what}; decorate it with "
+                f"{type(self).__name__} {self.name!r}: the law must be a @numba.njit "
+                f"function {self._signature}, got {what}; decorate it with "
                 f"@numba.njit (see examples/user_law.py)")
         values = tuple(float(v) for v in self.parameters)
         if not all(np.isfinite(values)):
-            raise ParameterError(f"UserLaw {self.name!r}: parameters must be finite")
+            raise ParameterError(f"{type(self).__name__} {self.name!r}: parameters must be "
+                                 "finite")
         object.__setattr__(self, "parameters", values)
         if not self.label:
             object.__setattr__(self, "label", self.name)
 
+    _signature = "c = law(d, vr, v_body, a_body, p)"
     semi_active = True
     uses_acceleration = True  #: a user law may read ``a_body``: never reuse its end value
     components = None

@@ -17,19 +17,15 @@ energy either.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Callable
+from dataclasses import dataclass
 
-import numpy as np
-
-from ..errors import ParameterError
-from ..parameters import ParameterSet
+from .user import UserLaw
 
 __all__ = ["VectorLaw"]
 
 
 @dataclass(frozen=True)
-class VectorLaw:
+class VectorLaw(UserLaw):
     """A user law that sets every damper from the whole measurement vector.
 
     Parameters
@@ -42,31 +38,8 @@ class VectorLaw:
         The user's parameter values, appended after ``cmin, cmax`` in ``p``.
     label : str, optional
         Legend label (default: ``name``).
+
+    Runs on the generic kernel only (it has no single-damper form).
     """
 
-    name: str
-    kernel: Callable = field(repr=False)
-    parameters: tuple[float, ...] = ()
-    label: str = ""
-    references: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        if not hasattr(self.kernel, "py_func"):
-            raise ParameterError(f"VectorLaw {self.name!r}: the law must be a @numba.njit "
-                                 "function kernel(m, p, c)")
-        values = tuple(float(v) for v in self.parameters)
-        if not all(np.isfinite(values)):
-            raise ParameterError(f"VectorLaw {self.name!r}: parameters must be finite")
-        object.__setattr__(self, "parameters", values)
-        if not self.label:
-            object.__setattr__(self, "label", self.name)
-
-    semi_active = True
-    uses_acceleration = True
-    components = None
-    selector = None
-    law_id = -1
-
-    def pack(self, params: ParameterSet) -> np.ndarray:
-        """``[cmin, cmax, *parameters]`` as float64."""
-        return np.array([params.damper.cmin, params.damper.cmax, *self.parameters])
+    _signature = "law(m, p, c) writing one coefficient per damper into c"
