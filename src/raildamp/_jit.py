@@ -4,37 +4,28 @@ Kernels are compiled with ``cache=True`` (compiled code is kept on disk across p
 ``fastmath=False`` (no reassociation: results must match the plain-Python reference and the
 C library) and ``nogil=True``. Setting ``NUMBA_DISABLE_JIT=1`` runs everything as Python.
 
-numba's cache checks only the source file of the cached function itself, not the files of
-the functions it calls, so a changed law would be served stale from a cached engine. The
-cache therefore lives in a folder keyed by a hash of every compiled module of raildamp
-(``~/.cache/raildamp/numba/<hash>``, or under ``$RAILDAMP_CACHE_DIR``), unless the user set
-``NUMBA_CACHE_DIR`` explicitly.
+numba's cache checks only the source file of the cached function itself, not the code of
+the functions it calls, so a changed law would be served stale from a cached engine. Each
+cached function of raildamp is therefore stamped with a digest of the code that goes into
+it (:mod:`raildamp._jit_cache`): an edit recompiles the kernels that contain the edited
+code and no others. The cache lives in ``~/.cache/raildamp/numba/<numba version>`` (or
+under ``$RAILDAMP_CACHE_DIR``), unless the user set ``NUMBA_CACHE_DIR`` explicitly.
+``RAILDAMP_JIT_LOG=FILE`` logs every compilation (:mod:`raildamp._jit_cache`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
+import sys
 import types
-from pathlib import Path
 
 import numba
+
+from . import _jit_cache
 
 __all__ = ["jit", "parallel_jit", "prange", "numba", "cache_dir", "rebind", "is_compiled"]
 
 prange = numba.prange
-
-_PACKAGE = Path(__file__).resolve().parent
-_COMPILED_PACKAGES = ("control", "simulate", "models", "dampers", "sensors")
-
-
-def _source_hash() -> str:
-    digest = hashlib.sha256(numba.__version__.encode())
-    for sub in _COMPILED_PACKAGES:
-        for path in sorted((_PACKAGE / sub).glob("*.py")):
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
 
 
 def cache_dir() -> str:
@@ -42,10 +33,18 @@ def cache_dir() -> str:
     return numba.config.CACHE_DIR
 
 
+#: Bumped when the cache's layout or keys change (old entries are then left alone).
+CACHE_FORMAT = 2
+
+_STAMPED = _jit_cache.install()
 if not os.environ.get("NUMBA_CACHE_DIR"):
     _root = os.environ.get("RAILDAMP_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "raildamp", "numba")
-    numba.config.CACHE_DIR = os.path.join(_root, _source_hash())
+    _folder = (f"numba{numba.__version__}-py{sys.version_info[0]}{sys.version_info[1]}-"
+               f"f{CACHE_FORMAT}")
+    if not _STAMPED:  # no per-kernel stamps: one folder per build of raildamp, as before
+        _folder += "-" + _jit_cache.source_hash()
+    numba.config.CACHE_DIR = os.path.join(_root, _folder)
 
 
 def jit(func=None, **options):

@@ -19,7 +19,7 @@ from ..errors import RaildampError
 if TYPE_CHECKING:
     import argparse
 
-__all__ = ["main", "entry_point", "install_interrupt_handling"]
+__all__ = ["main", "entry_point", "install_interrupt_handling", "install_compile_messages"]
 
 
 def _subcommand_modules() -> list[str]:
@@ -63,6 +63,7 @@ def entry_point() -> None:
     import os
 
     install_interrupt_handling()
+    install_compile_messages()
     code = main()
     if code == 130:
         for stream in (sys.stdout, sys.stderr):
@@ -72,6 +73,36 @@ def entry_point() -> None:
                 pass
         os._exit(130)
     sys.exit(code)
+
+
+def install_compile_messages(stream=None):
+    """On a terminal, say on stderr when a kernel compiles and how long it took ("raildamp:
+    compiling the full-lateral model, every built-in law, ideal damper, typical sensors …
+    kernel…"), so that a first run never waits in silence; off a terminal nothing is
+    printed (``RAILDAMP_JIT_LOG=FILE`` logs every compilation, :mod:`raildamp._jit_cache`).
+    Returns the logging handler installed (None off a terminal).
+    """
+    import logging
+
+    stream = sys.stderr if stream is None else stream
+    if not getattr(stream, "isatty", lambda: False)():
+        return None
+
+    class _Line(logging.Handler):
+        def emit(self, record):
+            try:
+                from tqdm import tqdm
+
+                tqdm.write(f"raildamp: {record.getMessage()}", file=stream)
+            except Exception:  # a message must never stop a run  # noqa: BLE001
+                pass
+
+    handler = _Line()
+    log = logging.getLogger("raildamp.jit")
+    log.setLevel(logging.INFO)
+    log.addHandler(handler)
+    log.propagate = False
+    return handler
 
 
 def install_interrupt_handling() -> None:
