@@ -250,7 +250,7 @@ def test_few_region_kernels_equal_the_general_ones(law):
         exc[:, 0] = 0.005
         exc[:, 1] = np.linspace(0.5, 20.0, K.LANES)
         state = np.zeros((K.LANES, K.N_STATE))
-        out = np.zeros((K.LANES, K.N_OUT))
+        out = np.zeros((K.LANES, K.N_OUT + K.N_EXTRA))
         K.block_kernel(law_id, K.LANES, regions)(
             p, v.carbody_mass, v.bogie_mass, v.secondary_stiffness, v.primary_stiffness,
             K.EXC_SINE, exc, np.zeros((1, 1)), np.zeros(K.LANES, dtype=np.int64), DT, 0, 2000,

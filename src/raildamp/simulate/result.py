@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 
 from .._io import json_default
-from . import _kernel as K
+from . import columns as C
+from .columns import OutputLayout
 
 __all__ = ["SimulationResult", "provenance"]
 
@@ -58,8 +59,10 @@ class SimulationResult:
         Legend label of each controller.
     case_labels : dict of str to ndarray
         Per excitation case (column), e.g. ``frequency_hz``.
-    raw : ndarray, shape (n_controllers, n_cases, N_OUT)
-        Sums accumulated by the kernel (columns ``_kernel.OUT_*``).
+    raw : ndarray, shape (n_controllers, n_cases, n_columns)
+        Sums accumulated by the engine, in the one layout of
+        :mod:`raildamp.simulate.columns` whatever kernel ran (:attr:`layout`,
+        :meth:`column`).
     final_state : ndarray, shape (n_controllers, n_cases, N_STATE)
         State at the end (to continue a run: ``simulate(..., continue_from=result)``).
     history : ndarray or None, shape (n_controllers, n_cases, n_samples, 8)
@@ -71,9 +74,7 @@ class SimulationResult:
     provenance : dict
         Versions, platform, timings.
     signals : tuple of str
-        The model outputs with their own sums (:meth:`signal_rms`, :meth:`signal_peak`):
-        every output under the generic kernel; under the quarter-vehicle kernel, none
-        beyond the reference ones (``y1_m``, ``v1_m_s``, ``a1_m_s2``, ``yw_m``).
+        The model outputs, each with its own sums (:meth:`signal_rms`, :meth:`signal_peak`).
     history_signals : tuple of str
         Names of the history columns.
     dampers : tuple of str
@@ -96,13 +97,24 @@ class SimulationResult:
     provenance: dict[str, Any] = field(repr=False)
     end_step: int = 0
     signals: tuple[str, ...] = ()
-    history_signals: tuple[str, ...] = K.HISTORY_SIGNALS
+    history_signals: tuple[str, ...] = ()
     dampers: tuple[str, ...] = ("secondary",)
     reference_outputs: tuple[str, str, str] = ("y1_m", "v1_m_s", "a1_m_s2")
 
+    # -- columns -------------------------------------------------------------------------
+    @property
+    def layout(self) -> OutputLayout:
+        """The columns of :attr:`raw` (:class:`~raildamp.simulate.columns.OutputLayout`)."""
+        return OutputLayout(tuple(self.signals), tuple(self.dampers))
+
+    def column(self, name: str) -> np.ndarray:
+        """A copy of base column ``name`` of :attr:`raw` (``sum_aw_sq``, ``n_samples``,
+        ``status``, …: :data:`~raildamp.simulate.columns.BASE_COLUMNS`)."""
+        return self.raw[..., self.layout.base(name)].copy()
+
     # -- metrics -------------------------------------------------------------------------
     def _rms(self, col: int) -> np.ndarray:
-        n = self.raw[..., K.OUT_N_SAMPLES]
+        n = self.raw[..., C.OUT_N_SAMPLES]
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.sqrt(self.raw[..., col] / n)
 
@@ -115,139 +127,123 @@ class SimulationResult:
     @property
     def rms_displacement_m(self) -> np.ndarray:
         """RMS carbody lateral displacement ``y1`` [m] over the samples after settling."""
-        return self._rms(K.OUT_SUM_Y1_SQ)
+        return self._rms(C.OUT_SUM_Y1_SQ)
 
     @property
     def rms_velocity_m_s(self) -> np.ndarray:
         """RMS carbody lateral velocity [m/s]."""
-        return self._rms(K.OUT_SUM_V1_SQ)
+        return self._rms(C.OUT_SUM_V1_SQ)
 
     @property
     def rms_acceleration_m_s2(self) -> np.ndarray:
         """RMS carbody lateral acceleration [m/s²]."""
-        return self._rms(K.OUT_SUM_A1_SQ)
+        return self._rms(C.OUT_SUM_A1_SQ)
 
     @property
     def transmissibility(self) -> np.ndarray:
         """``H = sqrt(Σ ÿ1² / Σ ÿw²)`` [-] (the default reading of Eq. 2, docs/readings.md)."""
         from ..metrics.transmissibility import acceleration_transmissibility
 
-        return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
-                                             self.raw[..., K.OUT_SUM_AW_SQ])
+        return acceleration_transmissibility(self.raw[..., C.OUT_SUM_A1_SQ],
+                                             self.raw[..., C.OUT_SUM_AW_SQ])
 
     @property
     def transmissibility_displacement_per_s2(self) -> np.ndarray:
         """Literal Eq. 2 reading ``sqrt(Σ ÿ1² / Σ yw²)`` [s⁻²]."""
         from ..metrics.transmissibility import acceleration_transmissibility
 
-        return acceleration_transmissibility(self.raw[..., K.OUT_SUM_A1_SQ],
-                                             self.raw[..., K.OUT_SUM_YW_SQ])
+        return acceleration_transmissibility(self.raw[..., C.OUT_SUM_A1_SQ],
+                                             self.raw[..., C.OUT_SUM_YW_SQ])
 
     @property
     def peak_displacement_m(self) -> np.ndarray:
         """Largest ``|y|`` of the reference body over the metric window [m]."""
-        return self.raw[..., K.OUT_MAX_Y1].copy()
+        return self.raw[..., C.OUT_MAX_Y1].copy()
 
     @property
     def peak_velocity_m_s(self) -> np.ndarray:
         """Largest ``|ẏ|`` of the reference body over the metric window [m/s]."""
-        return self.raw[..., K.OUT_MAX_V1].copy()
+        return self.raw[..., C.OUT_MAX_V1].copy()
 
     @property
     def peak_acceleration_m_s2(self) -> np.ndarray:
         """Largest ``|ÿ|`` of the reference body over the metric window [m/s²]."""
-        return self.raw[..., K.OUT_MAX_A1].copy()
+        return self.raw[..., C.OUT_MAX_A1].copy()
 
     @property
     def rms_stroke_m(self) -> np.ndarray:
         """RMS suspension stroke ``y1 − y2`` [m]."""
-        return self._rms(K.OUT_SUM_D_SQ)
+        return self._rms(C.OUT_SUM_D_SQ)
 
     @property
     def peak_stroke_m(self) -> np.ndarray:
         """Largest damper stroke ``|d|`` (damper 0) over the metric window [m]."""
-        return self.raw[..., K.OUT_MAX_D].copy()
+        return self.raw[..., C.OUT_MAX_D].copy()
 
     @property
     def rms_force_n(self) -> np.ndarray:
         """RMS damper force ``c·vr`` [N]."""
-        return self._rms(K.OUT_SUM_F_SQ)
+        return self._rms(C.OUT_SUM_F_SQ)
 
     @property
     def energy_j(self) -> np.ndarray:
         """Energy dissipated by the damper ``∫ c·vr² dt`` after settling [J] (never < 0)."""
-        return self.raw[..., K.OUT_ENERGY].copy()
+        return self.raw[..., C.OUT_ENERGY].copy()
 
     @property
     def share_cmin(self) -> np.ndarray:
         """Share of samples with the coefficient at ``cmin`` [-]."""
-        return self.raw[..., K.OUT_N_CMIN] / self.raw[..., K.OUT_N_SAMPLES]
+        return self.raw[..., C.OUT_N_CMIN] / self.raw[..., C.OUT_N_SAMPLES]
 
     @property
     def share_cmax(self) -> np.ndarray:
         """Share of samples with the coefficient at ``cmax`` [-]."""
-        return self.raw[..., K.OUT_N_CMAX] / self.raw[..., K.OUT_N_SAMPLES]
+        return self.raw[..., C.OUT_N_CMAX] / self.raw[..., C.OUT_N_SAMPLES]
 
     @property
     def status(self) -> np.ndarray:
         """Status of each scenario (``0`` ok, ``1`` diverged: ``_kernel.STATUS_*``)."""
-        return self.raw[..., K.OUT_STATUS].astype(int)
+        return self.raw[..., C.OUT_STATUS].astype(int)
 
     # -- per output and per damper ---------------------------------------------------------
-    _REFERENCE = {"y1_m": (K.OUT_SUM_Y1_SQ, K.OUT_MAX_Y1), "v1_m_s": (K.OUT_SUM_V1_SQ, K.OUT_MAX_V1),
-                  "a1_m_s2": (K.OUT_SUM_A1_SQ, K.OUT_MAX_A1), "yw_m": (K.OUT_SUM_YW_SQ, None)}
+    def _summed(self, name: str, column: str) -> int:
+        index = self.layout.signal(name, column)
+        if f"{name}.{column}" in self.settings.get("unsummed_columns", ()):
+            from ..errors import SimulationError
 
-    def _signal_columns(self, name: str) -> tuple[int, int | None]:
-        from . import _generic as G
-
-        if name in self.signals:
-            base = K.N_OUT + G.N_SIG_COLS * self.signals.index(name)
-            return base + G.SIG_SUM_SQ, base + G.SIG_MAX
-        if not self.signals and self.settings.get("model", "quarter-lateral") == \
-                "quarter-lateral" and name in self._REFERENCE:
-            return self._REFERENCE[name]
-        from ..errors import did_you_mean
-
-        known = self.signals or tuple(self._REFERENCE)
-        raise did_you_mean(name, known, what="output signal in this result")
+            raise SimulationError(
+                f"this run did not sum {name!r} ({column}): the quarter-vehicle kernel of the "
+                f"sweeps (stage evaluation of a sine) sums the reference outputs only; run "
+                f"with engine='generic' for every output")
+        return index
 
     def signal_rms(self, name: str) -> np.ndarray:
         """RMS of the model output ``name`` over the samples after settling (its unit)."""
-        return self._rms(self._signal_columns(name)[0])
+        return self._rms(self._summed(name, "sum_sq"))
 
     def signal_peak(self, name: str) -> np.ndarray:
         """Largest ``|value|`` of the model output ``name`` after settling."""
-        col = self._signal_columns(name)[1]
-        if col is None:
-            from ..errors import SimulationError
-
-            raise SimulationError(f"no peak of {name!r} in this result")
-        return self.raw[..., col].copy()
+        return self.raw[..., self._summed(name, "max")].copy()
 
     def damper_metric(self, damper: str | int, metric: str) -> np.ndarray:
         """A per-damper metric: ``energy_j``, ``rms_stroke_m``, ``peak_stroke_m``,
         ``rms_force_n``, ``share_cmin`` or ``share_cmax``. Damper 0 is the reference damper
         of the sweep columns."""
-        from . import _generic as G
         from ..errors import did_you_mean
 
         j = damper if isinstance(damper, int) else (
             self.dampers.index(damper) if damper in self.dampers else None)
         if j is None or not 0 <= j < len(self.dampers):
             raise did_you_mean(str(damper), self.dampers, what="damper")
-        if self.raw.shape[-1] == K.N_OUT:  # quarter kernel: one damper, the legacy columns
-            return self.metric(metric)
-        base = K.N_OUT + G.N_SIG_COLS * len(self.signals) + G.N_DAMP_COLS * j
-        cols = {"energy_j": G.DAMP_ENERGY, "rms_stroke_m": G.DAMP_SUM_D_SQ,
-                "peak_stroke_m": G.DAMP_MAX_D, "rms_force_n": G.DAMP_SUM_F_SQ,
-                "share_cmin": G.DAMP_N_CMIN, "share_cmax": G.DAMP_N_CMAX}
+        cols = {"energy_j": "energy", "rms_stroke_m": "sum_d_sq", "peak_stroke_m": "max_d",
+                "rms_force_n": "sum_f_sq", "share_cmin": "n_cmin", "share_cmax": "n_cmax"}
         if metric not in cols:
             raise did_you_mean(metric, cols, what="damper metric")
-        col = base + cols[metric]
+        col = self.layout.damper(j, cols[metric])
         if metric in ("rms_stroke_m", "rms_force_n"):
             return self._rms(col)
         if metric.startswith("share"):
-            return self.raw[..., col] / self.raw[..., K.OUT_N_SAMPLES]
+            return self.raw[..., col] / self.raw[..., C.OUT_N_SAMPLES]
         return self.raw[..., col].copy()
 
     # -- access --------------------------------------------------------------------------
@@ -355,7 +351,8 @@ def concat_rows(results: "list[SimulationResult]") -> SimulationResult:
     """Stack the controllers (rows) of results that share the same cases and settings."""
     first = results[0]
     for r in results[1:]:
-        if r.raw.shape[1] != first.raw.shape[1] or r.settings != first.settings:
+        if (r.raw.shape[1] != first.raw.shape[1] or r.settings != first.settings
+                or r.layout != first.layout or r.history_signals != first.history_signals):
             from ..errors import SimulationError
 
             raise SimulationError("can only stack results with the same cases and settings")
@@ -377,6 +374,8 @@ def concat_rows(results: "list[SimulationResult]") -> SimulationResult:
         parameters=sum((r.parameters for r in results), ()),
         provenance=prov,
         end_step=first.end_step,
+        signals=first.signals, history_signals=first.history_signals, dampers=first.dampers,
+        reference_outputs=first.reference_outputs,
     )
 
 

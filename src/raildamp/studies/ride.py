@@ -291,19 +291,6 @@ def prepare_track(track, *, length_m: float, seed: int | None = None,
 RIDE_CHUNK_STEPS = 1 << 17
 
 
-def _peak_columns(result) -> list[int]:
-    """The metric columns of ``result`` that are peaks (the rest are sums and counts)."""
-    from ..simulate import _generic as G
-    from ..simulate import _kernel as K
-
-    peaks = [getattr(K, n) for n in dir(K) if n.startswith("OUT_MAX_")]
-    if result.raw.shape[-1] > K.N_OUT:  # the generic kernel's per-signal, per-damper peaks
-        base = K.N_OUT + G.N_SIG_COLS * len(result.signals)
-        peaks += [K.N_OUT + G.N_SIG_COLS * i + G.SIG_MAX for i in range(len(result.signals))]
-        peaks += [base + G.N_DAMP_COLS * j + G.DAMP_MAX_D for j in range(len(result.dampers))]
-    return peaks
-
-
 def _track_input(result, excitation, lo: int, hi: int, dt: float) -> np.ndarray:
     """The track input ``yw`` [m] of every scenario at steps ``lo+1 … hi`` (global): from the
     histories when the model records it, else from the excitation itself."""
@@ -313,24 +300,6 @@ def _track_input(result, excitation, lo: int, hi: int, dt: float) -> np.ndarray:
     times = (lo + 1 + np.arange(n_keep)) * dt
     rows = np.array([np.asarray(sig(times), dtype=float) for sig in excitation.signals])
     return np.broadcast_to(rows, (result.raw.shape[0],) + rows.shape)
-
-
-def _merge_sums(parts: list[np.ndarray], peaks: list[int]) -> np.ndarray:
-    """The kernel's metric columns of consecutive chunks as those of one run: sums and
-    counts add, the ``peaks`` columns and the status take the largest, the failure step
-    the first."""
-    from ..simulate import _kernel as K
-
-    if len(parts) == 1:
-        return parts[0]
-    stack = np.stack(parts)
-    out = stack.sum(axis=0)
-    peaks = list(peaks) + [K.OUT_STATUS]
-    out[..., peaks] = stack[..., peaks].max(axis=0)
-    fail = stack[..., K.OUT_FAIL_STEP]
-    first = np.argmax(fail != 0, axis=0)
-    out[..., K.OUT_FAIL_STEP] = np.take_along_axis(fail, first[None], axis=0)[0]
-    return out
 
 
 def _streamed_input(track: TrackIrregularity, speeds_kmh: np.ndarray) -> SampledInput:
@@ -776,7 +745,7 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
             if progress is not None:
                 progress(done, n_chunks)
         sim_settings = {k: v for k, v in res.settings.items() if k != "excitation"}
-        whole = dataclasses.replace(res, raw=_merge_sums(raw_parts, _peak_columns(res)))
+        whole = dataclasses.replace(res, raw=res.layout.merge(raw_parts))
         block = np.ix_(rows_g, cols_g)
         for name in ("rms_acceleration_m_s2", "rms_displacement_m", "rms_stroke_m",
                      "peak_stroke_m", "rms_force_n", "share_cmax"):

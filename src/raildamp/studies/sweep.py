@@ -45,23 +45,22 @@ def position_metrics(result: SimulationResult) -> dict[str, np.ndarray]:
     then ``rms_yaw_rad`` and ``yaw_transmissibility_rad_m`` (empty for a model without
     such outputs)."""
     from ..metrics.transmissibility import acceleration_transmissibility
-    from ..simulate import _kernel as K
 
     floors = floor_signal_names(result.signals)
     yaw_name = yaw_signal_name(result.signals)
     out: dict[str, np.ndarray] = {}
     rms = {pos: result.signal_rms(name) for pos, name in floors}
-    n = result.raw[..., K.OUT_N_SAMPLES]
+    n = result.column("n_samples")
     for pos, _ in floors:
         out[f"transmissibility_{pos}"] = acceleration_transmissibility(
-            rms[pos] ** 2 * n, result.raw[..., K.OUT_SUM_AW_SQ])
+            rms[pos] ** 2 * n, result.column("sum_aw_sq"))
     for pos, _ in floors:
         out[f"rms_acceleration_{pos}_m_s2"] = rms[pos]
     if yaw_name is not None:
         yaw = result.signal_rms(yaw_name)
         out["rms_yaw_rad"] = yaw
         out["yaw_transmissibility_rad_m"] = acceleration_transmissibility(
-            yaw ** 2 * n, result.raw[..., K.OUT_SUM_YW_SQ])
+            yaw ** 2 * n, result.column("sum_yw_sq"))
     return out
 
 

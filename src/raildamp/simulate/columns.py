@@ -1,0 +1,121 @@
+"""The engine's output columns: one layout for every kernel, declared here and read by name.
+
+A result's ``raw`` array has one row of metric sums per scenario, in this layout whatever
+kernel ran it (the hand-scheduled quarter-vehicle block kernel writes it too):
+
+1. the base columns :data:`BASE_COLUMNS`: the sweep's sums and peaks of the model's
+   reference outputs (carbody displacement, velocity, acceleration), of track input 0 and
+   of damper 0 (its stroke and force; the shares at ``cmin``/``cmax`` count every damper),
+   the dissipated energy of all dampers, the number of samples summed, the status and the
+   failure step;
+2. per model output, :data:`SIGNAL_COLUMNS` (its sum of squares and its largest ``|value|``);
+3. per damper, :data:`DAMPER_COLUMNS` (energy, ``Σd²``, ``max|d|``, ``ΣF²`` and the samples
+   at ``cmin`` and ``cmax``).
+
+Sums and counts of consecutive chunks add; peaks and the status take the largest; the
+failure step is the first non-zero one (:meth:`OutputLayout.merge`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["BASE_COLUMNS", "SIGNAL_COLUMNS", "DAMPER_COLUMNS", "OutputLayout",
+           "STATUS_OK", "STATUS_DIVERGED"]
+
+#: The base columns, in order (``sum_*``: sums of squares over the samples after settling;
+#: ``max_*``: largest ``|value|``; ``n_*``: counts).
+BASE_COLUMNS = ("sum_y1_sq", "sum_v1_sq", "sum_a1_sq", "sum_aw_sq", "sum_yw_sq", "energy",
+                "n_cmin", "n_cmax", "max_y1", "max_v1", "max_a1", "sum_d_sq", "max_d",
+                "sum_f_sq", "n_samples", "status", "fail_step")
+#: The columns of each model output.
+SIGNAL_COLUMNS = ("sum_sq", "max")
+#: The columns of each damper.
+DAMPER_COLUMNS = ("energy", "sum_d_sq", "max_d", "sum_f_sq", "n_cmin", "n_cmax")
+
+STATUS_OK = 0
+STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded the divergence bounds
+
+# the indexes the compiled kernels write (module constants: numba freezes them)
+(OUT_SUM_Y1_SQ, OUT_SUM_V1_SQ, OUT_SUM_A1_SQ, OUT_SUM_AW_SQ, OUT_SUM_YW_SQ, OUT_ENERGY,
+ OUT_N_CMIN, OUT_N_CMAX, OUT_MAX_Y1, OUT_MAX_V1, OUT_MAX_A1, OUT_SUM_D_SQ, OUT_MAX_D,
+ OUT_SUM_F_SQ, OUT_N_SAMPLES, OUT_STATUS, OUT_FAIL_STEP) = range(len(BASE_COLUMNS))
+N_OUT = len(BASE_COLUMNS)
+SIG_SUM_SQ, SIG_MAX = range(len(SIGNAL_COLUMNS))
+N_SIG_COLS = len(SIGNAL_COLUMNS)
+(DAMP_ENERGY, DAMP_SUM_D_SQ, DAMP_MAX_D, DAMP_SUM_F_SQ, DAMP_N_CMIN,
+ DAMP_N_CMAX) = range(len(DAMPER_COLUMNS))
+N_DAMP_COLS = len(DAMPER_COLUMNS)
+
+
+@dataclass(frozen=True)
+class OutputLayout:
+    """The columns of a run's results: the base columns, then per model output and per
+    damper theirs.
+
+    Parameters
+    ----------
+    signals : tuple of str
+        The model's output names, in order.
+    dampers : tuple of str
+        The model's damper names, in order.
+    """
+
+    signals: tuple[str, ...]
+    dampers: tuple[str, ...]
+
+    @property
+    def width(self) -> int:
+        """Number of columns."""
+        return N_OUT + N_SIG_COLS * len(self.signals) + N_DAMP_COLS * len(self.dampers)
+
+    def base(self, name: str) -> int:
+        """Index of base column ``name`` (:data:`BASE_COLUMNS`)."""
+        if name not in BASE_COLUMNS:
+            from ..errors import did_you_mean
+
+            raise did_you_mean(name, BASE_COLUMNS, what="result column")
+        return BASE_COLUMNS.index(name)
+
+    def signal(self, name: str, column: str) -> int:
+        """Index of column ``column`` (:data:`SIGNAL_COLUMNS`) of model output ``name``."""
+        from ..errors import did_you_mean
+
+        if name not in self.signals:
+            raise did_you_mean(name, self.signals, what="output signal in this result")
+        return N_OUT + N_SIG_COLS * self.signals.index(name) + SIGNAL_COLUMNS.index(column)
+
+    def damper(self, j: int, column: str) -> int:
+        """Index of column ``column`` (:data:`DAMPER_COLUMNS`) of damper ``j``."""
+        if column not in DAMPER_COLUMNS:
+            from ..errors import did_you_mean
+
+            raise did_you_mean(column, DAMPER_COLUMNS, what="damper column")
+        return (N_OUT + N_SIG_COLS * len(self.signals) + N_DAMP_COLS * int(j)
+                + DAMPER_COLUMNS.index(column))
+
+    def names(self) -> tuple[str, ...]:
+        """Every column's name: ``sum_y1_sq`` …, ``<signal>.sum_sq`` …, ``<damper>.energy``."""
+        return (BASE_COLUMNS + tuple(f"{s}.{c}" for s in self.signals for c in SIGNAL_COLUMNS)
+                + tuple(f"{d}.{c}" for d in self.dampers for c in DAMPER_COLUMNS))
+
+    def peaks(self) -> list[int]:
+        """The columns that hold a largest value (the rest are sums and counts)."""
+        return [i for i, n in enumerate(self.names())
+                if n.split(".")[-1].startswith("max")]
+
+    def merge(self, parts: list[np.ndarray]) -> np.ndarray:
+        """The columns of consecutive chunks of one run as those of the whole run: sums and
+        counts add, peaks and the status take the largest, the failure step the first."""
+        if len(parts) == 1:
+            return parts[0]
+        stack = np.stack(parts)
+        out = stack.sum(axis=0)
+        peaks = self.peaks() + [OUT_STATUS]
+        out[..., peaks] = stack[..., peaks].max(axis=0)
+        fail = stack[..., OUT_FAIL_STEP]
+        first = np.argmax(fail != 0, axis=0)
+        out[..., OUT_FAIL_STEP] = np.take_along_axis(fail, first[None], axis=0)[0]
+        return out
