@@ -77,14 +77,17 @@ P_D_SIGMA, P_D_RANGE, P_D_STEP = 11, 12, 13
 P_I_POLE, P_I_GAIN, P_D_TAU, P_PERIOD = 14, 15, 16, 17
 P_NX, P_NY = 18, 19
 P_CS = 20  #: the filter model's damper coefficient cs [N·s/m]
+P_KNOWN = 21  #: 1: kalman with the commanded force deviation as a known input
+P_H_BASE = 22  #: where the held outputs start in the memory (read at every RK4 stage)
 #: then (kalman) A_d (n×n), K (n×ny), C (ny×n), outputs (4·nd × n), and with the known
 #: force Γ (n×nd), D (ny×nd), the outputs' response to the inputs ((delay+1) × 4·nd × nd),
 #: row-major
-P_MATRICES = 21
+P_MATRICES = 23
 
 # -- the sampled memory ---------------------------------------------------------------------------
 M_COUNT = 0  #: samples taken
-M_RING = 1  #: the delay line: (delay + 1) slots of 3·nd channels
+M_SLOT = 1  #: the delay line's slot the next sample is written to (samples taken mod slots)
+M_RING = 2  #: the delay line: (delay + 1) slots of 3·nd channels
 # then the estimator's states, the held outputs (4·nd) and, for the kalman estimator with the
 # known force, its inputs of the last delay + 1 periods (nd each, a ring like the delay line)
 
@@ -131,35 +134,30 @@ def adc(value, bias, sigma, noise, full_scale, step):
     return v
 
 
-# -- the compiled pieces: templates specialised per layout (see _specialised) ----------------
-# The layout (dampers, extra measurements, delay, filter or not, estimator and its sizes) is
-# fixed by the model and the chain's values; compiled as constants, the loops unroll and
-# the offsets fold (the same code reading them from ``p`` costs several times more).
+# -- the compiled pieces: templates specialised per structure (see _specialised) -------------
+# The structure (dampers, extra measurements, the estimator and its size) is fixed by the
+# model and the estimator; compiled as constants, the loops over dampers and channels
+# unroll. The values (the delay, the steps per sample, the filter, the known force, every
+# level and gain) are read from ``p`` at run time: changing one compiles nothing.
 ND = 1  #: dampers
 NMX = 0  #: the model's extra measurements
-RING = 2  #: delay-line slots (delay_samples + 1)
-NPER = 1  #: steps per sample
-FILTERED = True  #: an anti-alias filter
 KALMAN = False  #: the kalman estimator (else integrate)
-KNOWN = False  #: kalman: the commanded force deviation is a known input
 NX = 0  #: kalman: states
 NY = 0  #: kalman: measurements (3 per damper)
-E_BASE = 0  #: the estimator's states in mem
-H_BASE = 0  #: the held outputs in mem
-U_BASE = 0  #: kalman with the known force: its input ring in mem
 
 
 def _measure_template(m, z, iz, mem, p, out):
     """The estimator's held outputs; the model's extra measurements true."""
+    h_base = int(p[P_H_BASE])  # the held outputs (_held_base, computed once in pack)
     for i in range(4 * ND):
-        out[i] = mem[H_BASE + i]
+        out[i] = mem[h_base + i]
     for i in range(NMX):
         out[4 * ND + i] = m[4 * ND + i]
 
 
 def _derivatives_template(m, z, iz, mem, p, dz):
     """The anti-alias filters: ``ẍ_f = ω² (x − x_f) − √2 ω ẋ_f`` per transducer."""
-    if FILTERED:
+    if p[P_AA_W] > 0.0:  # an anti-alias filter
         w = p[P_AA_W]
         w2 = w * w
         k = 1.4142135623730951 * w  # √2·ω
@@ -196,7 +194,7 @@ def _kalman_update(mem, p, e, h, nd, slot, n, ny, known, u, ring, first):
     """The ``kalman`` estimator at one sample: ``x⁻ = A_d x̂ + Γ u₀``,
     ``x̂ = x⁻ + K (y − C x⁻ − D u₀)``, then the outputs predicted over the delay
     (``known``: with the inputs ``u₀…u_delay`` of the last ``ring = delay + 1`` periods, in
-    ``mem[u + nd·((first + i) % ring)]``, oldest first)."""
+    ``mem[u + nd·((first + i) % ring)]``, oldest first; ``first < ring``)."""
     o_a = P_MATRICES
     o_k = o_a + n * n
     o_c = o_k + n * ny
@@ -205,7 +203,7 @@ def _kalman_update(mem, p, e, h, nd, slot, n, ny, known, u, ring, first):
     o_d = o_g + n * nd
     o_f = o_d + ny * nd
     prior = e + n
-    u0 = u + nd * (first % ring)
+    u0 = u + nd * first
     for r in range(n):
         s = 0.0
         for c in range(n):
@@ -230,24 +228,37 @@ def _kalman_update(mem, p, e, h, nd, slot, n, ny, known, u, ring, first):
         for c in range(n):
             s += p[o_o + k * n + c] * mem[e + c]
         if known:
+            slot = first  # (first + i) % ring, without a division per period
             for i in range(ring):
-                ui = u + nd * ((first + i) % ring)
+                ui = u + nd * slot
+                slot = slot + 1 if slot + 1 < ring else 0
                 for j in range(nd):
                     s += p[o_f + (i * 4 * nd + k) * nd + j] * mem[ui + j]
         mem[h + k] = s
 
 
 def _sample_template(m, z, iz, mem, p, step, cmd):
-    """At every ``NPER``-th step: convert, delay and estimate (channel ``3j + c``: transducer
-    ``c`` of damper ``j``); ``cmd``: the laws' coefficients over the period now ending."""
-    if step % NPER == 0:
+    """At every ``p[P_NPER]``-th step: convert, delay and estimate (channel ``3j + c``:
+    transducer ``c`` of damper ``j``); ``cmd``: the laws' coefficients over the period now
+    ending."""
+    nper = int(p[P_NPER])
+    if nper == 1 or step % nper == 0:
+        ring = _ring_len(p)
+        e_base = _estimator_base(p)
+        h_base = int(p[P_H_BASE])
+        u_base = h_base + 4 * ND  # the known force's input ring
+        known = KALMAN and p[P_KNOWN] > 0.0
+        filtered = p[P_AA_W] > 0.0
         s = int(mem[M_COUNT])
         mem[M_COUNT] = s + 1.0
-        if KNOWN:  # that period's force deviation, from the estimate the law read
-            w = U_BASE + ((s + RING - 1) % RING) * ND
+        slot = int(mem[M_SLOT])  # s % ring, kept so that a sample divides nothing
+        after = slot + 1 if slot + 1 < ring else 0
+        mem[M_SLOT] = after
+        if known:  # that period's force deviation, from the estimate the law read
+            w = u_base + (slot - 1 if slot > 0 else ring - 1) * ND
             for j in range(ND):
-                mem[w + j] = (cmd[j] - p[P_CS]) * mem[H_BASE + 4 * j + 1] if s > 0 else 0.0
-        write = M_RING + (s % RING) * (3 * ND)
+                mem[w + j] = (cmd[j] - p[P_CS]) * mem[h_base + 4 * j + 1] if s > 0 else 0.0
+        write = M_RING + slot * (3 * ND)
         a_sigma = p[P_A_SIGMA]
         d_sigma = p[P_D_SIGMA]
         noisy = a_sigma > 0.0 or d_sigma > 0.0
@@ -255,7 +266,7 @@ def _sample_template(m, z, iz, mem, p, step, cmd):
         for j in range(ND):
             for c in range(3):
                 ch = 3 * j + c
-                x = z[iz + 2 * ch] if FILTERED else _transducer(m, j, c, ND, NMX)
+                x = z[iz + 2 * ch] if filtered else _transducer(m, j, c, ND, NMX)
                 noise = normal_of(key, ch) if noisy else 0.0
                 if c < 2:
                     v = adc(x, p[P_A_BIAS], a_sigma, noise if a_sigma > 0.0 else 0.0,
@@ -264,30 +275,23 @@ def _sample_template(m, z, iz, mem, p, step, cmd):
                     v = adc(x, 0.0, d_sigma, noise if d_sigma > 0.0 else 0.0, p[P_D_RANGE],
                             p[P_D_STEP])
                 mem[write + ch] = v
-        read = M_RING + ((s + 1) % RING) * (3 * ND)  # the sample delay_samples ago (0 first)
+        read = M_RING + after * (3 * ND)  # the sample delay_samples ago (0 first)
         if KALMAN:
-            _kalman_update(mem, p, E_BASE, H_BASE, ND, read, NX, NY, KNOWN, U_BASE, RING, s)
+            _kalman_update(mem, p, e_base, h_base, ND, read, NX, NY, known, u_base, ring, slot)
         else:
-            _integrate_update(mem, p, E_BASE, H_BASE, ND, read)
+            _integrate_update(mem, p, e_base, h_base, ND, read)
 
 
 _SPECIALISED: dict[tuple, tuple] = {}
 
 
-def _specialised(nd: int, nmx: int, delay: int, nper: int, filtered: bool, kalman: bool,
-                 nx: int, known: bool = False) -> tuple:
-    """``(measure, derivatives, sample)`` compiled for one layout (made once per process;
-    the compiled code is cached on disk under a name that spells the layout)."""
-    known = bool(kalman and known)
-    spec = (nd, nmx, delay, nper, filtered, kalman, nx, known)
+def _specialised(nd: int, nmx: int, kalman: bool, nx: int) -> tuple:
+    """``(measure, derivatives, sample)`` compiled for one structure (made once per process;
+    the compiled code is cached on disk under a name that spells the structure)."""
+    spec = (nd, nmx, kalman, nx)
     if spec not in _SPECIALISED:
-        e_base = M_RING + (delay + 1) * 3 * nd
-        h_base = e_base + (2 * nx if kalman else 4 * nd)
-        consts = dict(ND=nd, NMX=nmx, RING=delay + 1, NPER=nper, FILTERED=filtered,
-                      KALMAN=kalman, KNOWN=known, NX=nx, NY=3 * nd if kalman else 0,
-                      E_BASE=e_base, H_BASE=h_base, U_BASE=h_base + 4 * nd)
-        tag = (f"nd{nd}_nmx{nmx}_delay{delay}_nper{nper}_aa{int(filtered)}_"
-               f"{'kalman' if kalman else 'integrate'}{nx}{'_known' if known else ''}")
+        consts = dict(ND=nd, NMX=nmx, KALMAN=kalman, NX=nx, NY=3 * nd if kalman else 0)
+        tag = f"nd{nd}_nmx{nmx}_{'kalman' if kalman else 'integrate'}{nx}"
         _SPECIALISED[spec] = tuple(
             jit(rebind(t, f"typical_{part}_{tag}", **consts), forceinline=True)
             for part, t in (("measure", _measure_template),
@@ -298,8 +302,7 @@ def _specialised(nd: int, nmx: int, delay: int, nper: int, filtered: bool, kalma
 
 #: The pieces for one damper and no extra measurement, with the default values (what an
 #: unbound chain's attributes are; a bound chain has its own).
-typical_measure, typical_derivatives, typical_sample = _specialised(
-    1, 0, int(TYPICAL_VALUES["delay_samples"]), 1, True, False, 0, False)
+typical_measure, typical_derivatives, typical_sample = _specialised(1, 0, False, 0)
 
 
 def _number(key: str, value, *, integer: bool = False) -> float:
@@ -424,13 +427,12 @@ class TypicalSensors(SensorChain):
         return bound
 
     def _layout(self) -> tuple:
-        """What the compiled pieces are specialised on (see :func:`_specialised`)."""
+        """What the compiled pieces are specialised on (see :func:`_specialised`): the
+        structure, not the values."""
         model = self._require_model()
-        v = self.values
         kalman = self.estimator == "kalman"
-        return (len(model.dampers), len(model.measurement_signals), v["delay_samples"],
-                self._steps_per_sample or 1, v["antialias_hz"] > 0.0, kalman,
-                self._n_filter_states() if kalman else 0, self.needs_commands)
+        return (len(model.dampers), len(model.measurement_signals), kalman,
+                self._n_filter_states() if kalman else 0)
 
     def _require_model(self):
         if self._model is None:
@@ -458,14 +460,15 @@ class TypicalSensors(SensorChain):
         return M_RING + ring * 3 * nd + est + 4 * nd + inputs
 
     def key(self) -> str:
-        """What distinguishes this chain's compiled kernels: estimator and delay, and for a
-        bound chain the layout its pieces are compiled for."""
-        key = f"{self.name}_{self.estimator}_delay{self.values['delay_samples']}"
+        """What distinguishes this chain's compiled kernels: the estimator, and for a bound
+        chain the structure its pieces are compiled for (the values are run-time
+        parameters: another delay, rate, filter or noise level compiles nothing)."""
+        key = f"{self.name}_{self.estimator}"
         if self._model is None:
             return key
-        nd, nmx, _delay, nper, filtered, _kalman, nx, known = self._layout()
-        return (f"{key}_nd{nd}_nmx{nmx}_nper{nper}_aa{int(filtered)}_nx{nx}"
-                f"{'_known' if known else ''}")
+        nd, nmx, _kalman, nx = self._layout()
+        # the engine hands sample the laws' coefficients only when it reads them
+        return f"{key}_nd{nd}_nmx{nmx}_nx{nx}{'_known' if self.needs_commands else ''}"
 
     def fastest_rate(self, params) -> float:
         """The anti-alias filter's corner rate 2π·f_aa [1/s]."""
@@ -547,11 +550,14 @@ class TypicalSensors(SensorChain):
         head[P_D_TAU] = 1.0 / (2.0 * math.pi * v["differentiator_hz"])
         head[P_PERIOD] = tp
         head[P_CS] = params.vehicle.secondary_damping
+        head[P_KNOWN] = 1.0 if self.needs_commands else 0.0
         if self.estimator != "kalman":
+            head[P_H_BASE] = _held_base(head)
             return head
         kf = self.kalman_design(params, speed_m_s=speed_m_s)
         head[P_NX] = kf.ad.shape[0]
         head[P_NY] = kf.c.shape[0]
+        head[P_H_BASE] = _held_base(head)
         parts = [head, kf.ad.ravel(), kf.gain.ravel(), kf.c.ravel(), kf.outputs.ravel()]
         if kf.known_force:
             parts += [kf.force_input.ravel(), kf.force_feedthrough.ravel(),

@@ -1,9 +1,10 @@
 """The generic batched RK4 kernel: any model, damper model, sensor chain and law.
 
-One kernel is compiled per combination of model, law, damper model and sensor chain,
-from the templates below with their globals rebound (:func:`raildamp._jit.rebind`), and
-cached on disk when every piece is raildamp's own. Plain arrays and scalars only; no
-exceptions; the status of each scenario is written to its ``OUT_STATUS`` column.
+One kernel is compiled per structure (model, damper model, sensor layout; every built-in
+law in it, chosen by the id in its row, or one user law) from the templates below with
+their globals rebound (:func:`raildamp._jit.rebind`), and cached on disk. Plain arrays and
+scalars only; no exceptions; the status of each scenario is written to its ``OUT_STATUS``
+column.
 
 The RK4 state of a scenario is ``x = (q, q̇, z)`` with ``z = (z_damper, z_sensor, E)``:
 the model's coordinates and rates, each damper's own states, the sensor chain's
@@ -27,10 +28,9 @@ A step, as the hand-scheduled quarter-vehicle kernel (``_kernel``) does it:
    accelerations, which become the held ``q̈``; the outputs, the metric sums, the
    divergence check and the history row.
 
-Output columns: the first ``N_OUT`` are those of ``_kernel`` (from the model's reference
-outputs, track input 0 and damper 0; the shares count every damper), then a sum of
-squares and a peak per model output, then per damper its energy, ``Σd²``, ``max|d|``,
-``ΣF²`` and its counts at ``cmin`` and ``cmax``.
+Output columns: the layout of :mod:`raildamp.simulate.columns` (the base columns, then a
+sum of squares and a peak per model output, then per damper its energy, ``Σd²``,
+``max|d|``, ``ΣF²`` and its counts at ``cmin`` and ``cmax``), as every kernel writes it.
 """
 
 from __future__ import annotations
@@ -43,14 +43,14 @@ import numba
 
 from ..excitation.base import EXC_CHIRP, EXC_SINE
 from .._jit import jit, rebind
+from .._jit_cache import describe_kernel
 from ..models._linear import _dense_dot, dense_damper_measurements
 from . import _kernel as K
-
-# -- extra output columns, after K.N_OUT ------------------------------------------------------
-SIG_SUM_SQ, SIG_MAX = 0, 1  #: per model output (2 columns each)
-N_SIG_COLS = 2
-DAMP_ENERGY, DAMP_SUM_D_SQ, DAMP_MAX_D, DAMP_SUM_F_SQ, DAMP_N_CMIN, DAMP_N_CMAX = range(6)
-N_DAMP_COLS = 6
+from . import columns as C  # the output columns (one layout for every kernel)
+from .columns import (
+    DAMP_ENERGY, DAMP_MAX_D, DAMP_N_CMAX, DAMP_N_CMIN, DAMP_SUM_D_SQ, DAMP_SUM_F_SQ,
+    N_DAMP_COLS, N_SIG_COLS, SIG_MAX, SIG_SUM_SQ,
+)
 
 
 def _placeholder(*args):  # pragma: no cover - rebound per combination
@@ -65,7 +65,6 @@ NOUT = 1  #: model outputs
 NMX = 0  #: the model's extra measurements
 NZD = 0  #: states per damper
 NZS = 0  #: the sensor chain's continuous states
-NMEM = 1  #: the sensor chain's sampled memory (at least 1 slot)
 NRA = 0  #: 1: the true vector ends with each damper's relative acceleration (chains that ask)
 REF_D, REF_V, REF_A = 0, 0, 0  #: output indexes of the reference body's y, ẏ, ÿ (-1: none)
 ACCEL = _placeholder  #: model accelerations(q, qd, u, ud, force, p, qdd)
@@ -349,7 +348,9 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
     mx = work[23, :max(1, NMX)]
     m = work[24, :nmt]
     mm = work[25, :nm]
-    mem = work[26, :NMEM]
+    # the sensor chain's sampled memory: its size is a value (a delay), not the structure
+    nmem = states.shape[1] - (nx + NQ + ND)
+    mem = work[26, :nmem]
     sig = work[27, :NOUT]
     energy_k0 = work[28, :ND]
     u0 = work[29, :NIN]
@@ -388,7 +389,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
         for j in range(ND):
             c_hold[j] = states[r, nx + NQ + j]
             energy_k0[j] = z[o_e + j]
-        for i in range(NMEM):
+        for i in range(nmem):
             mem[i] = states[r, nx + NQ + ND + i]
         for i in range(out.shape[1]):
             out[r, i] = 0.0
@@ -482,16 +483,16 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                         hist[r, hr, 1 + i] = sig[i]
                     for j in range(ND):
                         hist[r, hr, 1 + NOUT + j] = ceff[j]
-        base = K.N_OUT + N_SIG_COLS * NOUT
+        base = C.N_OUT + N_SIG_COLS * NOUT
         total = 0.0
         for j in range(ND):
             ej = z[o_e + j] - energy_k0[j]
             out[r, base + N_DAMP_COLS * j + DAMP_ENERGY] = ej
             total += ej
-        out[r, K.OUT_ENERGY] = total
-        out[r, K.OUT_N_SAMPLES] = float(max(0, k_done - k0))
-        out[r, K.OUT_STATUS] = K.STATUS_OK if fail == 0 else K.STATUS_DIVERGED
-        out[r, K.OUT_FAIL_STEP] = float(fail)
+        out[r, C.OUT_ENERGY] = total
+        out[r, C.OUT_N_SAMPLES] = float(max(0, k_done - k0))
+        out[r, C.OUT_STATUS] = C.STATUS_OK if fail == 0 else C.STATUS_DIVERGED
+        out[r, C.OUT_FAIL_STEP] = float(fail)
         for i in range(NQ):
             states[r, i] = q[i]
             states[r, NQ + i] = qd[i]
@@ -500,7 +501,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             states[r, 2 * NQ + i] = z[i]
         for j in range(ND):
             states[r, nx + NQ + j] = c_hold[j]
-        for i in range(NMEM):
+        for i in range(nmem):
             states[r, nx + NQ + ND + i] = mem[i]
     return 0
 
@@ -508,27 +509,27 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
 def _accumulate_template(o, r, sig, m, c, force, yw, aw, cmin, cmax):
     """Add one sample to the metric sums of a scenario."""
     if REF_D >= 0:
-        o[r, K.OUT_SUM_Y1_SQ] += sig[REF_D] * sig[REF_D]
-        o[r, K.OUT_MAX_Y1] = max(o[r, K.OUT_MAX_Y1], abs(sig[REF_D]))
+        o[r, C.OUT_SUM_Y1_SQ] += sig[REF_D] * sig[REF_D]
+        o[r, C.OUT_MAX_Y1] = max(o[r, C.OUT_MAX_Y1], abs(sig[REF_D]))
     if REF_V >= 0:
-        o[r, K.OUT_SUM_V1_SQ] += sig[REF_V] * sig[REF_V]
-        o[r, K.OUT_MAX_V1] = max(o[r, K.OUT_MAX_V1], abs(sig[REF_V]))
+        o[r, C.OUT_SUM_V1_SQ] += sig[REF_V] * sig[REF_V]
+        o[r, C.OUT_MAX_V1] = max(o[r, C.OUT_MAX_V1], abs(sig[REF_V]))
     if REF_A >= 0:
-        o[r, K.OUT_SUM_A1_SQ] += sig[REF_A] * sig[REF_A]
-        o[r, K.OUT_MAX_A1] = max(o[r, K.OUT_MAX_A1], abs(sig[REF_A]))
-    o[r, K.OUT_SUM_AW_SQ] += aw * aw
-    o[r, K.OUT_SUM_YW_SQ] += yw * yw
+        o[r, C.OUT_SUM_A1_SQ] += sig[REF_A] * sig[REF_A]
+        o[r, C.OUT_MAX_A1] = max(o[r, C.OUT_MAX_A1], abs(sig[REF_A]))
+    o[r, C.OUT_SUM_AW_SQ] += aw * aw
+    o[r, C.OUT_SUM_YW_SQ] += yw * yw
     d0 = m[0]
-    o[r, K.OUT_SUM_D_SQ] += d0 * d0
-    o[r, K.OUT_MAX_D] = max(o[r, K.OUT_MAX_D], abs(d0))
-    o[r, K.OUT_SUM_F_SQ] += force[0] * force[0]
+    o[r, C.OUT_SUM_D_SQ] += d0 * d0
+    o[r, C.OUT_MAX_D] = max(o[r, C.OUT_MAX_D], abs(d0))
+    o[r, C.OUT_SUM_F_SQ] += force[0] * force[0]
     for i in range(NOUT):
-        b = K.N_OUT + N_SIG_COLS * i
+        b = C.N_OUT + N_SIG_COLS * i
         o[r, b + SIG_SUM_SQ] += sig[i] * sig[i]
         o[r, b + SIG_MAX] = max(o[r, b + SIG_MAX], abs(sig[i]))
     share = 1.0 / ND
     for j in range(ND):
-        b = K.N_OUT + N_SIG_COLS * NOUT + N_DAMP_COLS * j
+        b = C.N_OUT + N_SIG_COLS * NOUT + N_DAMP_COLS * j
         d = m[4 * j]
         o[r, b + DAMP_SUM_D_SQ] += d * d
         o[r, b + DAMP_MAX_D] = max(o[r, b + DAMP_MAX_D], abs(d))
@@ -537,8 +538,8 @@ def _accumulate_template(o, r, sig, m, c, force, yw, aw, cmin, cmax):
         at_max = 1.0 if c[j] == cmax else 0.0
         o[r, b + DAMP_N_CMIN] += at_min
         o[r, b + DAMP_N_CMAX] += at_max
-        o[r, K.OUT_N_CMIN] += at_min * share
-        o[r, K.OUT_N_CMAX] += at_max * share
+        o[r, C.OUT_N_CMIN] += at_min * share
+        o[r, C.OUT_N_CMAX] += at_max * share
 
 
 _accumulate = _placeholder
@@ -577,7 +578,7 @@ def layout(model, damper, sensors) -> dict[str, int]:
             "nmx": len(model.measurement_signals), "nm": nm, "nra": nra,
             "nmt": nm + nra * nd, "nzd": nzd, "nzs": nzs,
             "nmem": nmem, "nx": nx, "n_state": nx + nq + nd + nmem,
-            "n_out": K.N_OUT + N_SIG_COLS * nout + N_DAMP_COLS * nd, "n_hist": 1 + nout + nd}
+            "n_out": C.N_OUT + N_SIG_COLS * nout + N_DAMP_COLS * nd, "n_hist": 1 + nout + nd}
 
 
 def source_key(func) -> str | None:
@@ -626,10 +627,11 @@ def build(model, law, damper, sensors):
     import hashlib
 
     from ..control import UserLaw
+    from ..control.dispatch import law_of_row
     from ..control.vector import VectorLaw
 
     user = isinstance(law, (UserLaw, VectorLaw))
-    law_key = ("user", id(law.kernel)) if user else (law.name,)
+    law_key = ("user", id(law.kernel)) if user else ("builtin",)
     key = (id(model), law_key, damper.key(), sensors.key(), type(damper), type(sensors))
     with _LOCK:
         if key in _KERNELS:
@@ -644,13 +646,13 @@ def build(model, law, damper, sensors):
         refs = [model.output_index(n) if n else -1 for n in model.reference_outputs]
         # a model with generated functions names them by a hash of their source
         name = (f"gen_{model.name}{getattr(model, 'variant', '')}"
-                f"{getattr(model, 'kernel_key', '')}_{law.name}_{damper.key()}_"
-                f"{sensors.key()}")
+                f"{getattr(model, 'kernel_key', '')}_{law.name if user else 'laws'}_"
+                f"{damper.key()}_{sensors.key()}")
         if cache and any(parts):  # a user's piece: its source hash names the kernel
             name += "_" + hashlib.sha256("".join(parts).encode()).hexdigest()[:12]
         name = _safe(name)
         fixed = dict(NQ=sizes["nq"], ND=sizes["nd"], NIN=sizes["nin"], NOUT=sizes["nout"],
-                     NMX=sizes["nmx"], NZD=sizes["nzd"], NZS=sizes["nzs"], NMEM=sizes["nmem"],
+                     NMX=sizes["nmx"], NZD=sizes["nzd"], NZS=sizes["nzs"],
                      NRA=sizes["nra"],
                      REF_D=refs[0], REF_V=refs[1], REF_A=refs[2], ACCEL=model.accelerations,
                      OUTPUTS=model.outputs, MEASURE=model.measurements or _placeholder,
@@ -663,8 +665,10 @@ def build(model, law, damper, sensors):
                      COMMANDS=bool(getattr(sensors, "needs_commands", False)), EXCITE=excite)
         if isinstance(law, VectorLaw):
             fixed.update(VECTOR=True, VLAW=law.kernel, LAW=_placeholder)
-        else:
-            fixed.update(VECTOR=False, LAW=law.kernel, CLIP=user)
+        elif user:
+            fixed.update(VECTOR=False, LAW=law.kernel, CLIP=True)
+        else:  # every built-in law, by the id in its row (one kernel for all)
+            fixed.update(VECTOR=False, LAW=law_of_row(), CLIP=False)
 
         def make(template, suffix, inline=True, **more):
             fixed.update(more)
@@ -673,6 +677,11 @@ def build(model, law, damper, sensors):
                 return py
             return jit(py, cache=cache, forceinline=inline, _nrt=False)
 
+        what = ("every built-in law" if not user else f"the law {law.name!r}")
+        chain = sensors.key()
+        chain = f" ({chain})" if chain != sensors.name else ""
+        describe_kernel(f"{name}_batch", f"{model.name} model, {what}, {damper.name} damper, "
+                                         f"{sensors.name} sensors{chain}")
         inputs = make(_inputs_template, "inputs")
         geometry = getattr(model, "damper_measurements", None) or make(_geometry_template,
                                                                        "geometry")

@@ -21,11 +21,12 @@ register). The block's scratch is one flat array with row ``r`` of lane ``l`` at
 never alias; a built-in law reads its parameters from a tuple (:func:`_packed_tuple`), so
 no other memory is touched in the loop.
 
-The law is bound at compile time: one block kernel per law, made from the same source by
-rebinding its globals (:func:`block_kernel`), compiled on first use only and cached on
-disk. The pieces of a step that do not depend on the law are separate functions compiled
-once (``forceinline``: LLVM inlines them, numba's front end types them once), which keeps
-the per-law compile short. Law-specific shortcuts, all giving the law's own values:
+The law is bound at compile time: one 8-lane block kernel per law, made from the same
+source by rebinding its globals (:func:`block_kernel`), compiled on first use only and
+cached on disk (a 1-lane block, not vectorised, runs every law from the id in its row).
+The pieces of a step that do not depend on the law are separate functions compiled once
+(``forceinline``: LLVM inlines them, numba's front end types them once), which keeps the
+per-law compile short. Law-specific shortcuts, all giving the law's own values:
 the end-of-step value is reused at the next step's start when the law does not read the
 held acceleration; a selector law (SH–DV, new SH–DV) has its two parts evaluated once per
 state and selected with the acceleration before and after the step; region laws whose
@@ -55,13 +56,20 @@ from numba.extending import intrinsic
 
 from ..control._layout import FEW_REGIONS, N_PACKED, P_N_ALPHA, P_N_BETA
 from ..control.base import law_by_id
+from ..control.dispatch import law_of_row
 from ..excitation.base import EXC_CHIRP, EXC_SAMPLED, EXC_SINE
 from .._jit import jit, rebind as _rebind
+from .._jit_cache import describe_kernel
 from .batch import KernelBatch
-
-# -- status codes ------------------------------------------------------------------------
-STATUS_OK = 0
-STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded the divergence bounds
+# the status codes and the output columns are declared in .columns (one layout for both
+# kernels); the block kernel writes the base columns and the extra sums below, which the
+# batch maps into the layout (block_columns)
+from .columns import (
+    N_OUT, OUT_ENERGY, OUT_FAIL_STEP, OUT_MAX_A1, OUT_MAX_D, OUT_MAX_V1, OUT_MAX_Y1,
+    OUT_N_CMAX, OUT_N_CMIN, OUT_N_SAMPLES, OUT_STATUS, OUT_SUM_A1_SQ, OUT_SUM_AW_SQ,
+    OUT_SUM_D_SQ, OUT_SUM_F_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, OUT_SUM_YW_SQ, STATUS_DIVERGED,
+    STATUS_OK,
+)
 
 #: A scenario diverged when |y| [m] or |ẏ| [m/s] exceeds ``max(DIVERGENCE_BOUND,
 #: DIVERGENCE_PER_INPUT·A)`` or |ÿ| [m/s²] exceeds ``max(ACCELERATION_BOUND,
@@ -79,26 +87,11 @@ ACCELERATION_PER_INPUT = 2.0e14
 #: (counted from step 0 of the run, so a chunked run repeats the arithmetic of one run).
 SINE_RESYNC_STEPS = 1024
 
-# -- output columns ------------------------------------------------------------------------
-OUT_SUM_Y1_SQ = 0
-OUT_SUM_V1_SQ = 1
-OUT_SUM_A1_SQ = 2
-OUT_SUM_AW_SQ = 3
-OUT_SUM_YW_SQ = 4
-OUT_ENERGY = 5
-OUT_N_CMIN = 6
-OUT_N_CMAX = 7
-OUT_MAX_Y1 = 8
-OUT_MAX_V1 = 9
-OUT_MAX_A1 = 10
-OUT_SUM_D_SQ = 11
-OUT_MAX_D = 12
-OUT_SUM_F_SQ = 13
-OUT_N_SAMPLES = 14
-OUT_STATUS = 15
-OUT_FAIL_STEP = 16
-N_OUT = 17
-N_ACC = 14  #: OUT_ columns 0..13 are accumulated per step
+N_ACC = 14  #: base columns 0..13 are accumulated per step
+#: After them, the block's own sums of the quarter model's other outputs (columns
+#: ``N_OUT + X_*`` of a block's output), so that its results fill the whole layout.
+X_SUM_Y2_SQ, X_MAX_Y2, X_SUM_V2_SQ, X_MAX_V2, X_MAX_YW = range(5)
+N_EXTRA = 5
 
 # -- state columns -------------------------------------------------------------------------
 S_Y1, S_V1, S_Y2, S_V2, S_A1, S_E, S_CHOLD = range(7)
@@ -125,7 +118,8 @@ R_FAIL = 21  # step (1-based, global) at which a lane diverged, 0 if it did not
 R_ENERGY_K0 = 22  # energy at the start of the metric window
 R_C_LO, R_C_HI = 23, 24  # a selector law's two coefficients at the current state
 R_ACC = 25  # N_ACC rows of accumulated metrics (OUT_ columns 0..13)
-N_ROWS = R_ACC + N_ACC
+R_EXTRA = R_ACC + N_ACC  # N_EXTRA rows of the other outputs' sums (X_ columns)
+N_ROWS = R_EXTRA + N_EXTRA
 
 
 @jit
@@ -227,6 +221,9 @@ def _store(z, state, out, n, w, n_samples):
     for l in range(n):
         for i in range(N_ACC):
             out[l, i] = z[(R_ACC + i) * w + l]
+        if out.shape[1] >= N_OUT + N_EXTRA:  # a caller's narrower array gets the base
+            for i in range(N_EXTRA):
+                out[l, N_OUT + i] = z[(R_EXTRA + i) * w + l]
         out[l, OUT_ENERGY] = z[R_EN * w + l] - z[R_ENERGY_K0 * w + l]
         out[l, OUT_N_SAMPLES] = n_samples
         out[l, OUT_STATUS] = STATUS_OK if z[R_FAIL * w + l] == 0.0 else STATUS_DIVERGED
@@ -399,6 +396,22 @@ def _finish(z, i, w, y1, v1, y2, v2, en, d, vr, c_law, c_end, ks, neg_inv_mc, aw
     return 0 if ok else 1
 
 
+@jit(forceinline=True)
+def _finish_extras(z, i, w, y2, v2, ywe):
+    """The sums of the quarter model's other outputs (``X_*`` rows) at the end of a step of
+    lane ``i``: the kernels for any input run it; the stage-evaluated sine of the sweeps
+    leaves it out (it costs that kernel about a fifth)."""
+    x = R_EXTRA * w + i
+    z[x + X_SUM_Y2_SQ * w] += y2 * y2
+    z[x + X_SUM_V2_SQ * w] += v2 * v2
+    m = z[x + X_MAX_Y2 * w]
+    z[x + X_MAX_Y2 * w] = abs(y2) if abs(y2) > m else m
+    m = z[x + X_MAX_V2 * w]
+    z[x + X_MAX_V2 * w] = abs(v2) if abs(v2) > m else m
+    m = z[x + X_MAX_YW * w]
+    z[x + X_MAX_YW * w] = abs(ywe) if abs(ywe) > m else m
+
+
 @jit
 def input_scale(kind, exc, inputs, rows, n):
     """The largest input amplitude [m] of ``n`` scenarios (a sampled input: its largest
@@ -424,7 +437,7 @@ def divergence_bounds(scale):
 @jit
 def _clear_sums(z, w):
     """Clear the metric sums (the samples so far were in the settling time)."""
-    for i in range(N_ACC * w):
+    for i in range((N_ACC + N_EXTRA) * w):  # the extra rows follow the accumulated ones
         z[R_ACC * w + i] = 0.0
 
 
@@ -533,6 +546,8 @@ def _lane_step_template(z, i, p, ks, kp, neg_inv_mc, inv_mb, half, dt, sixth, is
         c_law = _pick(SELECT(v1, a1h, p), c_lo, c_hi)
     else:
         c_law = LAW(d, vr, v1, a1h, p)
+    if GENERIC:  # a constant: the stage-evaluated sine's kernel has no such code
+        _finish_extras(z, i, W, y2, v2, ywe)
     return _finish(z, i, W, y1, v1, y2, v2, en, d, vr, c_law,
                    _pick(sampled, c_hold, c_law), ks, neg_inv_mc, aw, ywe, cmin, cmax, bound,
                    a_bound)
@@ -621,11 +636,13 @@ def _specialise(law, uses_accel, name, *, width=LANES, user=False, cache=True, s
     fixed = dict(LAW=law, USES_ACCEL=bool(uses_accel), W=int(width))
     if split is not None:
         fixed.update(SPLIT=True, PARTS=split[0], SELECT=split[1])
-    step = _rebind(_lane_step_template, f"{name}_w{width}_lane", **fixed)
+    fixed["GENERIC"] = bool(generic)  # the lane step sums the other outputs in that one
+    step = _rebind(_lane_step_template,
+                   f"{name}_w{width}" + ("" if generic else "_stage_sine") + "_lane", **fixed)
     if jitted:
         step = jit(step, cache=cache, forceinline=True)
     block = _rebind(_block_template, f"{name}_w{width}" + ("" if generic else "_stage_sine"),
-                    LANE_STEP=step, PARAMS=params, GENERIC=bool(generic), **fixed)
+                    LANE_STEP=step, PARAMS=params, **fixed)
     return jit(block, cache=cache) if jitted else block
 
 
@@ -640,7 +657,23 @@ def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
     velocity regions (``FEW_REGIONS``, or ``MAX_REGIONS``; region laws only), either for
     ``stage`` evaluation of a stepped sine (``generic=False``: the sweeps, the tuner) or
     for any evaluation and input. Made on first use, compiled on its first call or loaded
-    from numba's on-disk cache: a run compiles only the variants it needs."""
+    from numba's on-disk cache: a run compiles only the variants it needs.
+
+    A one-lane block is not vectorised, so one kernel runs every built-in law there, read
+    from its row (``p`` with the law id in slot ``LAW_ID_SLOT``:
+    :func:`raildamp.control.dispatch.pack_row`): a lone scenario of any law compiles
+    nothing more."""
+    if int(width) == 1:
+        key = (-1, 1, 0, bool(generic))
+        with _BLOCKS_LOCK:
+            if key not in _BLOCKS:
+                name = "run_block_laws"
+                describe_kernel(f"{name}_w1" + ("" if generic else "_stage_sine"),
+                                "quarter-vehicle block of every built-in law (1 lane"
+                                + (", any input" if generic else ", stage-evaluated sine") + ")")
+                _BLOCKS[key] = _specialise(law_of_row(), True, name, width=1, user=True,
+                                           generic=bool(generic))
+            return _BLOCKS[key]
     law = law_by_id(law_id)
     regions = int(regions) if law.region_schedules else 0
     few = law.region_schedules and regions <= FEW_REGIONS
@@ -650,6 +683,9 @@ def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
             kernel, split = law.variant(regions) if law.region_schedules else (law.kernel,
                                                                                 law.split)
             name = f"run_block_law{law.law_id}" + (f"_r{FEW_REGIONS}" if few else "")
+            describe_kernel(f"{name}_w{key[1]}" + ("" if key[3] else "_stage_sine"),
+                            f"quarter-vehicle block of law {law.name!r} ({key[1]} lanes"
+                            + (", any input" if key[3] else ", stage-evaluated sine") + ")")
             _BLOCKS[key] = _specialise(kernel, law.uses_acceleration, name, width=key[1],
                                        split=split, generic=key[3])
         return _BLOCKS[key]
@@ -689,14 +725,7 @@ def run_blocks(kernel_of, batch: KernelBatch, n_threads: int) -> int:
         from ..errors import ParameterError
 
         raise ParameterError(f"a law may have at most {PARAM_CAPACITY - 2} parameters")
-    plan = []
-    for b in range(n_blocks):
-        lo = b * LANES
-        width = 1 if _same_scenario(lo, lo + LANES, batch.exc_params, batch.input_index,
-                                    batch.states) else LANES
-        generic = batch.sampled or batch.exc_kind[b] != EXC_SINE
-        plan.append((b, lo, width, kernel_of(batch.law_ids[b], width,
-                                             regions_of(batch.law_params[b]), generic)))
+    plan = block_plan(kernel_of, batch)
     cost = [_cost_ns(int(batch.law_ids[b])) * width for b, _, width, _ in plan]
     plan = [plan[b] for b in sorted(range(n_blocks), key=lambda b: -cost[b])]
 
@@ -712,6 +741,21 @@ def run_blocks(kernel_of, batch: KernelBatch, n_threads: int) -> int:
     if loader is not None:
         loader.join()
     return 0
+
+
+def block_plan(kernel_of, batch: KernelBatch) -> list:
+    """``(block, first row, width, kernel)`` of every block of ``batch``: one lane for a
+    block whose lanes are all one scenario, else ``LANES``; the kernel from
+    ``kernel_of(law_id, width, regions, generic)``."""
+    plan = []
+    for b in range(batch.n_blocks):
+        lo = b * LANES
+        width = 1 if _same_scenario(lo, lo + LANES, batch.exc_params, batch.input_index,
+                                    batch.states) else LANES
+        generic = batch.sampled or batch.exc_kind[b] != EXC_SINE
+        plan.append((b, lo, width, kernel_of(batch.law_ids[b], width,
+                                             regions_of(batch.law_params[b]), generic)))
+    return plan
 
 
 def _preload(calls):
@@ -832,8 +876,39 @@ def lane_step(law_id: int, regions: int = FEW_REGIONS):
                                                                             spec.split)
     extra = {} if split is None else dict(SPLIT=True, PARTS=split[0], SELECT=split[1])
     step = _rebind(_lane_step_template, f"lane_step_law{law_id}_inner", LAW=law,
-                   USES_ACCEL=spec.uses_acceleration, W=1, **extra)
+                   USES_ACCEL=spec.uses_acceleration, W=1, GENERIC=False, **extra)
     if not numba.config.DISABLE_JIT:
         step = jit(step, cache=False, forceinline=True)
     py = _rebind(_stage_sine_step_template, f"lane_step_law{law_id}", LANE_STEP=step)
     return py if numba.config.DISABLE_JIT else jit(py, cache=False)
+
+
+#: Where a block's output holds each quarter-model output's (sum of squares, peak), and the
+#: damper's columns: how :func:`block_columns` fills the layout.
+_BLOCK_SIGNALS = {"y1_m": (OUT_SUM_Y1_SQ, OUT_MAX_Y1), "v1_m_s": (OUT_SUM_V1_SQ, OUT_MAX_V1),
+                  "a1_m_s2": (OUT_SUM_A1_SQ, OUT_MAX_A1),
+                  "y2_m": (N_OUT + X_SUM_Y2_SQ, N_OUT + X_MAX_Y2),
+                  "v2_m_s": (N_OUT + X_SUM_V2_SQ, N_OUT + X_MAX_V2),
+                  "yw_m": (OUT_SUM_YW_SQ, N_OUT + X_MAX_YW)}
+_BLOCK_DAMPER = {"energy": OUT_ENERGY, "sum_d_sq": OUT_SUM_D_SQ, "max_d": OUT_MAX_D,
+                 "sum_f_sq": OUT_SUM_F_SQ, "n_cmin": OUT_N_CMIN, "n_cmax": OUT_N_CMAX}
+
+
+def block_columns(block_out, layout, *, extras: bool):
+    """The block kernel's output rows (``N_OUT + N_EXTRA`` columns) in the engine's layout
+    (:class:`~raildamp.simulate.columns.OutputLayout` of the quarter model), and the
+    layout's columns it did not sum (NaN there): none with ``extras`` (the kernels for any
+    input), else those of the ``X_*`` rows (the stage-evaluated sine's)."""
+    out = np.zeros(block_out.shape[:-1] + (layout.width,))
+    out[..., :N_OUT] = block_out[..., :N_OUT]
+    missing = []
+    for name in layout.signals:
+        for column, source in zip(("sum_sq", "max"), _BLOCK_SIGNALS[name]):
+            if source >= N_OUT and not extras:
+                missing.append(f"{name}.{column}")
+                out[..., layout.signal(name, column)] = np.nan
+            else:
+                out[..., layout.signal(name, column)] = block_out[..., source]
+    for column, source in _BLOCK_DAMPER.items():
+        out[..., layout.damper(0, column)] = block_out[..., source]
+    return out, tuple(missing)
