@@ -86,10 +86,12 @@ class QuarterLateralModel:
                 math.sqrt(v.primary_stiffness / v.bogie_mass) / (2 * math.pi))
 
     def undamped_modes(self) -> list[Mode]:
-        """Coupled undamped modes from the eigenproblem ``K φ = ω² M φ``, lowest first."""
-        import scipy.linalg
-
-        w2, phi = scipy.linalg.eigh(self.stiffness_matrix(), self.mass_matrix())
+        """Coupled undamped modes from the eigenproblem ``K φ = ω² M φ``, lowest first
+        (``M`` is diagonal: the symmetric problem of ``M^-½ K M^-½``, in numpy, so that
+        a sweep does not import scipy for it)."""
+        scale = 1.0 / np.sqrt(np.diag(self.mass_matrix()))
+        w2, psi = np.linalg.eigh(scale[:, None] * self.stiffness_matrix() * scale[None, :])
+        phi = scale[:, None] * psi
         modes = []
         for k in range(2):
             shape = phi[:, k] / np.max(np.abs(phi[:, k]))

@@ -55,6 +55,11 @@ def _non_negative(name: str, value: float) -> float:
     return value
 
 
+def _plain_list(v: tuple) -> list:
+    """A tuple (of numbers or tuples) as lists."""
+    return [_plain_list(x) if isinstance(x, tuple) else x for x in v]
+
+
 def _number(name: str, value: Any) -> float:
     if isinstance(value, bool):  # true is not 1 kg
         raise ParameterError(f"{name} must be a number, got {str(value).lower()} (a boolean)")
@@ -403,8 +408,9 @@ class ParameterSet:
         other than the default set adds ``full_vehicle`` (every value)."""
         out: dict[str, Any] = {"source": self.source}
         for sec in ("vehicle", "damper", "control"):
-            d = dataclasses.asdict(getattr(self, sec))
-            out[sec] = {k: (list(v) if isinstance(v, tuple) else v)
+            section = getattr(self, sec)  # flat: numbers, None and tuples of numbers
+            d = {f.name: getattr(section, f.name) for f in dataclasses.fields(section)}
+            out[sec] = {k: (_plain_list(v) if isinstance(v, tuple) else v)
                         for k, v in d.items() if v is not None}
         if not self.damper_model.is_default:
             out["damper"].update(damper_model_table(self.damper_model))

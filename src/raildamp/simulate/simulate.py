@@ -13,12 +13,15 @@ import numpy as np
 from ..control import ControlLaw, UserLaw, VectorLaw, get_law
 from ..dampers import get_damper
 from ..errors import DivergenceError, ParameterError, StepSizeError
-from ..excitation.base import EXC_SAMPLED
+from ..excitation.base import EXC_SAMPLED, EXC_SINE
 from ..models import QUARTER_LATERAL, get_model
 from ..parameters import ParameterSet
 from ..sensors import get_sensors
 from . import _kernel as K
+from .._jit_cache import planned
 from .batch import KernelBatch
+from .columns import OUT_FAIL_STEP, OUT_SUM_A1_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, N_OUT, \
+    STATUS_OK, OutputLayout
 
 if TYPE_CHECKING:
     from .result import SimulationResult
@@ -105,18 +108,30 @@ def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequenc
     if not model.speed_dependent:
         speeds = speeds[:1]
     seen = set()
+    fastest: dict[tuple, float] = {}  # per linearisation and coefficient: a study has
+    built: dict = {}                  # thousands of sets sharing a few of each
     for p in params_list:
         m = model.for_parameters(p)
         for speed_m_s in speeds:
-            key = (m.pack_at_speed(p, speed_m_s).tobytes(), p.vehicle, p.damper, p.damper_model)
+            packed = m.pack_at_speed(p, speed_m_s).tobytes()
+            key = (packed, p.vehicle, p.damper, p.damper_model)
             if key in seen:
                 continue
             seen.add(key)
-            damper = given if given is not None else p.damper_model.build()
+            damper = given
+            if damper is None:
+                if p.damper_model not in built:
+                    built[p.damper_model] = p.damper_model.build()
+                damper = built[p.damper_model]
             coefficients = (p.damper.cmin, p.damper.cmax, p.vehicle.secondary_damping,
                             m.passive_damping(p), *damper.step_check_coefficients(p))
-            lam = max(m.linearise(p, c, speed_m_s=speed_m_s).fastest_eigenvalue_magnitude()
-                      for c in coefficients)
+            lam = 0.0
+            for c in coefficients:
+                ck = (id(m), packed, p.vehicle, speed_m_s, float(c))
+                if ck not in fastest:
+                    fastest[ck] = m.linearise(p, c, speed_m_s=speed_m_s
+                                              ).fastest_eigenvalue_magnitude()
+                lam = max(lam, fastest[ck])
             lam = max(lam, damper.fastest_rate(p), sensors.fastest_rate(p))
             if lam * dt > RK4_STABILITY_LIMIT:
                 at = "" if speed_m_s is None or not m.speed_dependent else (
@@ -280,8 +295,11 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
                     model=model, damper=damper, sensors=sensors,
                     speed_kmh=None if case_speeds is None else case_speeds * 3.6)
 
-    for p in {c.params.damper for c in controllers}:
-        damper.check_limits(_with_limits(controllers, p))
+    by_limits: dict = {}  # one parameter set per damper range (a batch may hold thousands)
+    for c in controllers:
+        by_limits.setdefault(c.params.damper, c.params)
+    for p in by_limits.values():
+        damper.check_limits(p)
     n_ctrl, n_case = len(controllers), excitation.n_cases
     k_offset = 0
     if continue_from is not None:
@@ -312,7 +330,7 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
     else:
         out = _run_generic(controllers, packed_exc, n_case, model=model, damper=damper,
                            sensors=sensors, speeds_m_s=case_speeds, **run)
-    raw, final_state, history, signals, hist_names = out
+    raw, final_state, history, signals, hist_names, unsummed = out
     if not fast and damper.n_states:
         nq, nd, nzd = len(model.coordinates), len(model.dampers), damper.n_states
         z = final_state[..., 2 * nq:2 * nq + nd * nzd]
@@ -326,6 +344,8 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
                 "model": model.name, "damper": damper.describe(),
                 "sensors": sensors.describe(), "speed_kmh": speed_kmh,
                 "engine": "quarter-kernel" if fast else "generic"}
+    if unsummed:  # columns this kernel does not sum (NaN in raw; the result refuses them)
+        settings["unsummed_columns"] = list(unsummed)
     supplied = [{name: {"value": value, "source": source} for name, (value, source)
                  in model.law_parameter_overrides(c.params).items()} for c in controllers]
     if any(supplied):  # what the laws read from the model instead of the set, per row
@@ -336,7 +356,7 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         case_labels=excitation.case_labels(),
         raw=raw, final_state=final_state, history=history,
         settings=settings,
-        parameters=tuple(c.params.to_dict() for c in controllers),
+        parameters=_parameter_dicts(controllers),
         provenance=provenance(wall_time_s=t_end - t_start, kernel_time_s=t_end - t_kernel,
                               scenario_steps=n * n_steps),
         end_step=k_offset + n_steps,
@@ -344,12 +364,12 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         dampers=tuple(d.name for d in model.dampers),
         reference_outputs=tuple(model.reference_outputs),
     )
-    bad = np.argwhere(result.status != K.STATUS_OK)
+    bad = np.argwhere(result.status != STATUS_OK)
     if bad.size and on_divergence == "raise":
         i, j = bad[0]
         labels = ", ".join(f"{k}={v[j]:g}" for k, v in result.case_labels.items()
                            if np.issubdtype(np.asarray(v).dtype, np.number))
-        t_fail = result.raw[i, j, K.OUT_FAIL_STEP] * dt
+        t_fail = result.raw[i, j, OUT_FAIL_STEP] * dt
         raise DivergenceError(
             f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'}) diverged "
             f"(NaN/Inf, or |state| above max({K.DIVERGENCE_BOUND:g}, "
@@ -357,9 +377,19 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
             f"{len(bad)} of {n} scenarios diverged")
     if bad.size:
         for i, j in bad:
-            result.raw[i, j, [K.OUT_SUM_Y1_SQ, K.OUT_SUM_V1_SQ, K.OUT_SUM_A1_SQ]] = np.nan
-            result.raw[i, j, K.N_OUT:] = np.nan
+            result.raw[i, j, [OUT_SUM_Y1_SQ, OUT_SUM_V1_SQ, OUT_SUM_A1_SQ]] = np.nan
+            result.raw[i, j, N_OUT:] = np.nan
     return result
+
+
+def _parameter_dicts(controllers) -> tuple:
+    """Each row's parameters as a dict, made once per parameter set (the laws of a study
+    group share one, and so share the dict: read-only, as a result's provenance)."""
+    made: dict[int, dict] = {}
+    for c in controllers:
+        if id(c.params) not in made:
+            made[id(c.params)] = c.params.to_dict()
+    return tuple(made[id(c.params)] for c in controllers)
 
 
 def _batch_model(model, controllers):
@@ -393,10 +423,6 @@ def _batch_sensors(sensors, controllers):
     return _batch_part(sensors, controllers, "sensors", "sensor chain", get_sensors)
 
 
-def _with_limits(controllers, limits):
-    return next(c.params for c in controllers if c.params.damper == limits)
-
-
 def uses_quarter_kernel(model, damper, sensors, controllers) -> bool:
     """Whether a batch runs on the hand-scheduled quarter-vehicle kernel (``_kernel``):
     the built-in quarter-lateral model, the ideal damper, perfect sensors and single-damper
@@ -412,6 +438,14 @@ def uses_quarter_kernel(model, damper, sensors, controllers) -> bool:
         return False
     user = {id(c.law.kernel) for c in controllers if isinstance(c.law, UserLaw)}
     return not user or (len(user) == 1 and all(isinstance(c.law, UserLaw) for c in controllers))
+
+
+def _law_row(law, params) -> np.ndarray:
+    """A law's packed parameters as the kernels read them: a built-in law's with its id
+    after them (one kernel runs every built-in law, :mod:`raildamp.control.dispatch`)."""
+    from ..control.dispatch import pack_row
+
+    return pack_row(law, params) if isinstance(law, ControlLaw) else law.pack(params)
 
 
 def _case_speeds(excitation, speed_m_s):
@@ -443,7 +477,7 @@ def _run_quarter(controllers, packed_exc, n_case, *, dt, k_offset, n_steps, k0, 
     n_blocks_ctrl = per_ctrl // W
     n_blocks = n_ctrl * n_blocks_ctrl
     case_of_row = np.minimum(np.arange(per_ctrl), n_case - 1)
-    rows = [c.packed() for c in controllers]
+    rows = [_law_row(c.law, c.params) for c in controllers]
     width = max(r.size for r in rows)
     law_params = np.zeros((n_blocks, width))
     law_ids = np.zeros(n_blocks, dtype=np.int64)
@@ -468,20 +502,35 @@ def _run_quarter(controllers, packed_exc, n_case, *, dt, k_offset, n_steps, k0, 
         inputs=np.ascontiguousarray(packed_exc.inputs), dt=dt, k_offset=k_offset,
         n_steps=n_steps, k0=k0, ctrl_steps=ctrl_steps, sampled=sampled, states=states,
         hist_every=hist_every, hist=np.zeros((n_rows, n_hist, K.N_HIST)),
-        out=np.zeros((n_rows, K.N_OUT)), lanes=W)
+        out=np.zeros((n_rows, K.N_OUT + K.N_EXTRA)), lanes=W)
     kernel = _user_kernel(controllers[0].law.kernel) if user_kernels else K.run_batch
     threads = numba.get_num_threads()
     bounds = _chunk_bounds(n_blocks, chunks, progress)
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        if b <= a:
-            continue
-        kernel(batch.blocks(a, b), max(1, min(b - a, 4 * threads)))
-        if progress is not None:
-            progress(int(b) * W, n_blocks * W)
+    # what the progress line counts ("1 of 3") over the chunks: a kernel per law and
+    # regions, and the 1-lane one where a block holds a lone case (per law, not per block:
+    # a study's batch has tens of thousands of blocks)
+    generic = sampled or int(packed_exc.kind[0]) != EXC_SINE
+    widths = {W} | ({1} if n_case % W == 1 else set())
+    needed = [] if user_kernels else list({
+        id(k): k for c, r in zip(controllers, rows) for w in widths
+        for k in [K.block_kernel(c.law.law_id, w, K.regions_of(r), generic)]}.values())
+    with planned(needed):
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            if b <= a:
+                continue
+            kernel(batch.blocks(a, b), max(1, min(b - a, 4 * threads)))
+            if progress is not None:
+                progress(int(b) * W, n_blocks * W)
     keep = (np.arange(n_ctrl)[:, None] * per_ctrl + np.arange(n_case)[None, :]).ravel()
     hist = batch.hist[keep].reshape(n_ctrl, n_case, n_hist, K.N_HIST) if hist_every else None
-    return (batch.out[keep].reshape(n_ctrl, n_case, K.N_OUT),
-            states[keep].reshape(n_ctrl, n_case, K.N_STATE), hist, (), K.HISTORY_SIGNALS)
+    layout = OutputLayout(tuple(s.name for s in QUARTER_LATERAL.output_signals),
+                          tuple(d.name for d in QUARTER_LATERAL.dampers))
+    # the stage-evaluated sine's blocks (the sweeps) leave the other outputs' sums out
+    extras = sampled or int(packed_exc.kind[0]) != EXC_SINE
+    raw, missing = K.block_columns(batch.out[keep], layout, extras=extras)
+    return (raw.reshape(n_ctrl, n_case, layout.width),
+            states[keep].reshape(n_ctrl, n_case, K.N_STATE), hist, layout.signals,
+            K.HISTORY_SIGNALS, missing)
 
 
 def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, speeds_m_s, dt,
@@ -528,7 +577,7 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
                                         n_case, axis=0))
     # the laws read the model's own values where it supplies them (e.g. the spring a DV
     # law cancels on the full vehicle: VehicleModel.law_parameter_overrides)
-    pl = per_row(lambda c: c.law.pack(model.law_parameters(c.params, c.law)))
+    pl = per_row(lambda c: _law_row(c.law, model.law_parameters(c.params, c.law)))
     pd = per_row(lambda c: damper.pack(c.params))
     if model.speed_dependent:
         ps = per_case(lambda c, v: sensors.pack(c.params, sizes["nm"], speed_m_s=v))
@@ -571,18 +620,19 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
                    np.zeros(work_shape))
 
     bounds = _chunk_bounds(len(tasks), chunks, progress)
-    for a, b in zip(bounds[:-1], bounds[1:]):
-        if b <= a:
-            continue
-        K.run_tasks(one, tasks[a:b], threads)
-        if progress is not None:
-            progress(tasks[b - 1][2], n_rows)
+    with planned(kernels):
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            if b <= a:
+                continue
+            K.run_tasks(one, tasks[a:b], threads)
+            if progress is not None:
+                progress(tasks[b - 1][2], n_rows)
     names = tuple(s.name for s in model.output_signals)
     hist_names = ("time_s",) + names + tuple(
         "c_n_s_m" if sizes["nd"] == 1 else f"c_{d.name}_n_s_m" for d in model.dampers)
     return (out.reshape(n_ctrl, n_case, -1), states.reshape(n_ctrl, n_case, -1),
             hist.reshape(n_ctrl, n_case, n_hist, -1) if hist_every else None, names,
-            hist_names)
+            hist_names, ())
 
 
 _USER_KERNELS: dict[int, Callable] = {}

@@ -30,12 +30,13 @@ the laws, and in ``[vary]`` the variables to sweep; the study runs every combina
 
 A variable is any field of the parameter set (vehicle, damper or control, e.g.
 ``carbody_mass``, ``cmax``, ``csky``, ``alpha`` as a list of lists), ``amplitude`` [m], or
-``law``. Every combination of the non-law variables is one *scenario group*: one
-:func:`~raildamp.studies.run_sweep` of all laws (one compiled batch, with the mixed laws'
-selector frequencies, unless set, the crossover under that group's parameters by the one
-selector policy of :mod:`raildamp.studies.selector`), run here or as one task on a Dask
-worker. The table has one row per group, law and frequency (``results.csv``, and
-``results.parquet`` when pyarrow is installed); ``plots/<variable>.png`` shows the metric's
+``law``. Every combination of the non-law variables is one *scenario group*: what one
+:func:`~raildamp.studies.run_sweep` of all laws computes (with the mixed laws' selector
+frequencies, unless set, the crossover under that group's parameters by the one selector
+policy of :mod:`raildamp.studies.selector`); many groups run as one batched engine call
+(:func:`run_groups`), here in up to 20 chunks or as a few chunks per Dask worker. The
+table has one row per group, law and frequency (``results.csv``, and ``results.parquet``
+when pyarrow is installed); ``plots/<variable>.png`` shows the metric's
 band mean against each variable, the other variables held at their reference (base) value;
 ``plots/frequency.png`` the metric against frequency at the reference.
 """
@@ -61,7 +62,7 @@ from ..parameters import ParameterSet
 from .objectives import simulation_settings
 
 __all__ = ["StudyVariable", "StudyConfig", "StudyResult", "load_study", "study_from_dict",
-           "run_study", "run_group", "METRICS"]
+           "run_study", "run_group", "run_groups", "METRICS"]
 
 #: Metric columns of the table, in order.
 METRICS = ("rms_displacement_m", "rms_velocity_m_s", "rms_acceleration_m_s2",
@@ -387,31 +388,82 @@ def _variable(name: str, spec, base: ParameterSet, fields: list[str], get_law) -
 
 
 # -- running -------------------------------------------------------------------------------
+#: Scenarios (groups × laws × frequencies) per engine call of :func:`run_groups`: one call
+#: holds many small groups (the engine's throughput), and the memory stays bounded.
+SCENARIOS_PER_CALL = 65536
+
+
 def run_group(item: tuple) -> dict:
-    """Worker task: one scenario group ``(index, laws, freqs, params, amplitude, sim)``.
+    """One scenario group ``(index, laws, freqs, params, amplitude, sim)``: see
+    :func:`run_groups`.
 
     Returns ``{"index", "rows", "selector_frequencies"}``, rows in law-then-frequency order.
     """
-    from ..control import get_law
-    from .sweep import run_sweep
+    return run_groups([item])[0]
 
-    index, laws, freqs, params, amplitude, sim = item
-    sweep = run_sweep(list(laws), list(freqs), params=params, amplitude=amplitude, **sim)
-    res = sweep.result
-    arrays = {m: getattr(res, m) for m in METRICS}
-    status = res.status
-    rows = []
-    for i, law in enumerate(res.laws):
-        sel = get_law(law).selector
-        sel_hz = getattr(sweep.params.control, sel) if sel else None
-        for j, f in enumerate(res.frequency_hz):
-            row = {"law": law, "frequency_hz": float(f),
-                   "selector_hz": float("nan") if sel_hz is None else float(sel_hz)}
-            row.update({m: float(arrays[m][i, j]) for m in METRICS})
-            row["status"] = int(status[i, j])
-            rows.append(row)
-    selectors = [{"group": index, **r.to_dict()} for r in sweep.selectors.values()]
-    return {"index": index, "rows": rows, "selector_frequencies": selectors}
+
+def run_groups(items) -> list[dict]:
+    """Worker task: scenario groups ``(index, laws, freqs, params, amplitude, sim)`` of one
+    study, run as few batched engine calls (every law of every group of one amplitude,
+    model variant, damper model and sensor chain in one :func:`~raildamp.simulate.simulate`
+    of ``(law, parameters)`` controllers, at most :data:`SCENARIOS_PER_CALL` scenarios
+    each), not one call per group. Each group's mixed laws get their selector frequencies
+    from that group's parameters (:func:`~raildamp.studies.selector.resolve_selector_frequencies`,
+    as :func:`~raildamp.studies.run_sweep` does).
+
+    Returns
+    -------
+    list of dict
+        Per item, in order: ``{"index", "rows", "selector_frequencies"}``, rows in
+        law-then-frequency order.
+    """
+    from ..control import get_law
+    from ..excitation import SteppedSine
+    from ..models import get_model
+    from ..simulate import Controller, simulate
+    from .selector import resolve_selector_frequencies
+
+    items = list(items)
+    resolved = []
+    for index, laws, _freqs, params, _amplitude, sim in items:
+        laws = [get_law(name) for name in laws]
+        r_params, selectors = resolve_selector_frequencies(laws, params, model=sim.get("model"))
+        resolved.append((laws, r_params, [{"group": index, **r.to_dict()}
+                                          for r in selectors.values()]))
+    # one engine call per kind of batch (what one batch must share) and bounded size
+    buckets: dict[tuple, list[int]] = {}
+    for k, (_index, _laws, freqs, params, amplitude, sim) in enumerate(items):
+        model = get_model(sim.get("model")).for_parameters(params)
+        key = (float(amplitude), tuple(freqs), tuple(sorted(sim.items(), key=str)), id(model),
+               params.damper_model, params.sensors, tuple(l.name for l in resolved[k][0]))
+        buckets.setdefault(key, []).append(k)
+    parts: list[dict | None] = [None] * len(items)
+    for (amplitude, freqs, _sim, _model, _dm, _sn, _laws), members in buckets.items():
+        sim = items[members[0]][5]
+        laws = resolved[members[0]][0]
+        per_group = max(1, len(laws) * len(freqs))
+        step = max(1, SCENARIOS_PER_CALL // per_group)
+        for lo in range(0, len(members), step):
+            chunk = members[lo:lo + step]
+            controllers = [Controller(law, resolved[k][1]) for k in chunk for law in laws]
+            res = simulate(controllers, SteppedSine(list(freqs), amplitude=amplitude), **sim)
+            arrays = {m: getattr(res, m) for m in METRICS}
+            status = res.status
+            for g, k in enumerate(chunk):
+                rows = []
+                r_params = resolved[k][1]
+                for i, law in enumerate(laws):
+                    sel_hz = getattr(r_params.control, law.selector) if law.selector else None
+                    row_i = g * len(laws) + i
+                    for j, f in enumerate(res.frequency_hz):
+                        row = {"law": law.name, "frequency_hz": float(f),
+                               "selector_hz": float("nan") if sel_hz is None else float(sel_hz)}
+                        row.update({m: float(arrays[m][row_i, j]) for m in METRICS})
+                        row["status"] = int(status[row_i, j])
+                        rows.append(row)
+                parts[k] = {"index": items[k][0], "rows": rows,
+                            "selector_frequencies": resolved[k][2]}
+    return parts  # type: ignore[return-value]
 
 
 def run_study(config: StudyConfig, out_dir=None, *, executor=None,
@@ -441,7 +493,7 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
     StudyResult
     """
     from ..simulate import check_step_size
-    from .distributed import LocalExecutor
+    from .distributed import LocalExecutor, split_evenly
 
     executor = executor or LocalExecutor()
     if out_dir is not None and parquet:
@@ -456,14 +508,19 @@ def run_study(config: StudyConfig, out_dir=None, *, executor=None,
     laws = config.law_values
     items = [(g["index"], laws, config.frequency_hz, g["params"], g["amplitude"], sim)
              for g in groups]
+    # many small groups become a few batched engine calls (run_groups): locally in up to
+    # 20 chunks, for the progress line; on Dask a few chunks per worker
+    n_chunks = 20 if isinstance(executor, LocalExecutor) else 4 * executor.n_workers
+    bounds = split_evenly(len(items), min(len(items), n_chunks))
+    chunks = [items[a:b] for a, b in bounds]
     if isinstance(executor, LocalExecutor):
         parts = []
-        for k, item in enumerate(items):
-            parts.append(run_group(item))
+        for chunk in chunks:
+            parts.extend(run_groups(chunk))
             if progress:
-                progress(k + 1, len(items))
+                progress(len(parts), len(items))
     else:
-        parts = executor.map(run_group, items)
+        parts = [p for chunk in executor.map(run_groups, chunks) for p in chunk]
         if progress:
             progress(len(items), len(items))
     gv = config.group_variables

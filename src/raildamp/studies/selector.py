@@ -491,9 +491,11 @@ def resolve_selector_frequencies(laws: Sequence[str | ControlLaw], params: Param
     for law in laws:
         if law.selector:
             users.setdefault(law.selector, []).append(law)
+    missing = [ls[0] for sel, ls in users.items() if getattr(params.control, sel) is None]
+    if not missing and not users:  # nothing to resolve (most laws of a study)
+        return params, {}
     base = _crossover_key(params)
     key = (model_name, m.variant, base, speed)
-    missing = [ls[0] for sel, ls in users.items() if getattr(params.control, sel) is None]
     values: dict[str, tuple[float, str]] = {}
     if missing and is_paper_parameter_set(params, model=model):
         values = {l.selector: (PAPER_SELECTOR_FREQUENCIES_HZ[l.selector], "cached")
