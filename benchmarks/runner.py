@@ -3,8 +3,12 @@
 Per workload (``workloads.py``): the warm wall time of the engine (median of repeats, all
 threads), ns per scenario-step, the ratio to each baseline, the parallel efficiency (one
 thread against all, same run) and a roofline line: the floating-point work per
-scenario-step, counted in the compiled lane step, against the machine's peak. Then the
-start-up costs: ``import raildamp`` and a first run with an empty compile cache.
+scenario-step, counted in the compiled lane step, against the machine's peak. W1g (W1 on
+the generic kernel) is compared with W1 per scenario-step, W4t (a realistic chain on
+track) with the same ride on the ideal chain. Then the start-up costs: ``import
+raildamp``, a first run with an empty compile cache and the cold build of the robustness
+study's kernels (``compile``: wall time, number of compilations and their seconds, from
+``RAILDAMP_JIT_LOG``).
 
 ``python benchmarks/runner.py [--quick]`` or ``raildamp bench [--quick]``.
 """
@@ -38,15 +42,29 @@ TARGETS = {
     "W1 speed-up over numpy": (">=", 100.0),
     "W1 speed-up over solve_ivp": (">=", 10_000.0),
     "W1 parallel efficiency": (">=", 0.85),
+    "W1g / W1 time per scenario-step": ("<=", 1.2),
     "W3 steps/s on one core": (">=", 20e6),
     "W5 warm wall time [s]": ("<=", 5.0),
     "W5 speed-up over numpy": (">=", 50.0),
     "stability sweep, 56 speeds [s]": ("<=", 1.0),
     "W4 / W1 time per scenario-step": ("<=", 10.0),
+    "W4t / ideal-chain ride time per scenario-step": ("<=", 5.0),
     "import raildamp [s]": ("<=", 0.5),
     "first run, empty cache [s]": ("<=", 20.0),
+    "cold robustness, empty cache [s]": ("<=", 180.0),
     "write / simulate time, result rows": ("<=", 1.0),
+    "study / one simulate call, small groups": ("<=", 2.0),
+    "raildamp sweep, wall minus engine [s]": ("<=", 0.5),
 }
+
+#: Lines of the suite that ``--workload`` selects beside the workloads: the cold build of
+#: the robustness study's kernels, a study of many small groups against one simulate call,
+#: and what ``raildamp sweep`` spends beside the engine.
+LINES = ("compile", "study", "sweep")
+
+#: Groups of the ``study`` line (``STUDY_GROUPS_QUICK`` with ``--quick``, 100 in the tests).
+STUDY_GROUPS = 10_000
+STUDY_GROUPS_QUICK = 2_500
 
 
 # -- the machine ------------------------------------------------------------------------------
@@ -138,7 +156,7 @@ class Row:
     threads: int
     wall_1thread_s: float | None
     parallel_efficiency: float | None
-    numpy_s: float
+    numpy_s: float | None
     numpy_plan: str
     scipy_s: float | None
     scipy_plan: str
@@ -146,10 +164,24 @@ class Row:
     other_ops_per_step: float
     laws: list[str] = field(default_factory=list)
     damper: str | None = None
+    #: ``simulate``'s engine (W1g: ``"generic"``), and what was shortened (printed).
+    engine: str = "auto"
+    scaled: str = ""
+    #: What the workload is timed against in the same run (W4t: the ideal-chain ride) and
+    #: its wall times [s] (the same scenario-steps).
+    reference: str = ""
+    reference_wall_s: float | None = None
+    reference_walls_s: list[float] = field(default_factory=list)
 
     @property
     def ns_per_step(self) -> float:
         return self.wall_s / self.scenario_steps * 1e9
+
+    @property
+    def reference_ns_per_step(self) -> float | None:
+        if self.reference_wall_s is None:
+            return None
+        return self.reference_wall_s / self.scenario_steps * 1e9
 
     @property
     def steps_per_s(self) -> float:
@@ -162,9 +194,12 @@ def run_workload(wl: "W.Workload", *, repeats: int, counts: dict) -> Row:
     wl.run_engine(duration_s=10 * wl.dt_s)  # compile or load the kernels, untimed
     threads = numba.get_num_threads()
     n_blocks = -(-len(wl.frequency_hz) // 8) * len(wl.laws)
-    # a workload of minutes (W4) is not run again on one thread
-    parallel = threads > 1 and n_blocks > 1 and wl.repeats is None
-    repeats = wl.repeats or repeats
+    # a workload of minutes (W4) is not run again on one thread, nor is W1g (the generic
+    # kernel by request: compared with W1 per scenario-step only)
+    generic = getattr(wl, "generic", False)  # no lane step to count (W1g, W4t, W5)
+    forced = getattr(wl, "engine", "auto") == "generic"  # W1g: no one-thread run either
+    parallel = threads > 1 and n_blocks > 1 and wl.repeats is None and not forced
+    suite_repeats, repeats = repeats, wl.repeats or repeats
     # all threads and one thread alternate, so that both see the same state of the machine
     walls, ones = [], []
     for r in range(repeats):
@@ -180,16 +215,28 @@ def run_workload(wl: "W.Workload", *, repeats: int, counts: dict) -> Row:
     if parallel:
         one = statistics.median(ones)
         eff = one / (threads * wall)
+    reference, ref_walls = "", []
+    if hasattr(wl, "run_reference"):  # W4t: the same ride on the ideal chain, same run
+        ref = wl.run_reference(duration_s=10 * wl.dt_s)  # compile or load, untimed
+        reference = f"{wl.reference_description()}, on {_engine_name(ref)}"
+        ref_walls = [_timed(wl.run_reference) for _ in range(suite_repeats)]
     numpy_s = wl.run_numpy()
     scipy_s = wl.run_scipy()
-    if getattr(wl, "generic", False):  # the generic kernel: no lane step to count
+    if generic:  # the generic kernel: no lane step to count
         flops = other = float("nan")
     else:
         flops = statistics.fmean(counts[law]["flops"] for law in wl.laws)
         other = statistics.fmean(counts[law]["other"] for law in wl.laws)
     return Row(wl.key, wl.title, wl.describe(), wl.scenario_steps, wall, walls, threads, one,
                eff, numpy_s, wl.numpy_plan(), scipy_s, wl.scipy_plan(), flops, other,
-               sorted(set(wl.laws)), wl.damper)
+               sorted(set(wl.laws)), wl.damper, getattr(wl, "engine", "auto"),
+               getattr(wl, "scaled", ""), reference,
+               statistics.median(ref_walls) if ref_walls else None, ref_walls)
+
+
+def _engine_name(result) -> str:
+    engine = result.settings.get("engine", "?")
+    return "the quarter-vehicle kernel" if engine == "quarter-kernel" else f"the {engine} kernel"
 
 
 def import_time(repeats: int = 5) -> float:
@@ -211,6 +258,99 @@ def cold_start() -> float:
         start = time.perf_counter()
         subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
         return time.perf_counter() - start
+
+
+def robustness_cold_command(out_dir) -> list[str]:
+    """``raildamp robustness --quick`` on every damper and sensor chain of the study's grid
+    (``--quick`` alone runs 9 of its chains; these build every kernel the full study needs,
+    at the quick durations), writing into ``out_dir``."""
+    from raildamp.studies.robustness import DAMPERS, SENSORS
+
+    return [sys.executable, "-m", "raildamp", "robustness", "--quick",
+            "--dampers", ",".join(d.name for d in DAMPERS),
+            "--sensors", ",".join(s.name for s in SENSORS), "--out", str(out_dir)]
+
+
+def read_jit_log(path) -> dict:
+    """The compilations in a ``RAILDAMP_JIT_LOG`` file.
+
+    Each line is ``time, pid, seconds, name, description``, tab-separated (one per
+    compilation of a top-level function; a cache load is not one). A line that does not
+    read so is counted in ``unreadable`` and otherwise left out.
+
+    Returns
+    -------
+    dict
+        ``compilations`` (lines), ``compile_s`` (the sum of their seconds [s]),
+        ``processes`` (distinct pids), ``slowest`` (up to five ``[name, seconds]``, slowest
+        first) and ``unreadable``.
+    """
+    entries, pids, unreadable = [], set(), 0
+    try:
+        text = Path(path).read_text(encoding="utf-8", errors="replace")
+    except FileNotFoundError:  # nothing compiled: no line was written
+        text = ""
+    for line in text.splitlines():
+        if not line.strip():
+            continue
+        parts = line.split("\t", 4)
+        try:
+            seconds = float(parts[2])
+            name = parts[3]
+        except (IndexError, ValueError):
+            unreadable += 1
+            continue
+        entries.append((name, seconds))
+        pids.add(parts[1])
+    slowest = sorted(entries, key=lambda e: -e[1])[:5]
+    return {"compilations": len(entries), "compile_s": sum(sec for _, sec in entries),
+            "processes": len(pids), "slowest": [[n, sec] for n, sec in slowest],
+            "unreadable": unreadable}
+
+
+def cold_compile(command=None) -> dict:
+    """Wall time of a cold build of the robustness study's kernels: ``command`` (default
+    :func:`robustness_cold_command`) in a new process with ``RAILDAMP_CACHE_DIR`` an empty
+    folder and ``RAILDAMP_JIT_LOG`` a fresh file, whose compilations are then read
+    (:func:`read_jit_log`).
+
+    Returns
+    -------
+    dict
+        ``command`` (as printed), ``wall_s`` [s] and the items of :func:`read_jit_log`.
+
+    Raises
+    ------
+    RuntimeError
+        If the command fails (with the end of its stderr).
+    """
+    with tempfile.TemporaryDirectory(prefix="raildamp-bench-compile-") as tmp:
+        cache, log = Path(tmp) / "cache", Path(tmp) / "jit.log"
+        cache.mkdir()
+        cmd = robustness_cold_command(Path(tmp) / "out") if command is None else list(command)
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["RAILDAMP_CACHE_DIR"] = str(cache)
+        env["RAILDAMP_JIT_LOG"] = str(log)
+        start = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+        wall = time.perf_counter() - start
+        if proc.returncode != 0:
+            tail = "\n".join(proc.stderr.strip().splitlines()[-5:])
+            raise RuntimeError(f"the cold build failed (exit {proc.returncode}): {tail}")
+        shown = ["raildamp", *cmd[3:]] if cmd[1:3] == ["-m", "raildamp"] else cmd
+        shown = " ".join("<tmp>" if a.startswith(tmp) else a for a in shown)
+        out = {"command": shown, "wall_s": wall, **read_jit_log(log)}
+        if command is None:
+            out["chains"] = robustness_cold_chains()
+        return out
+
+
+def robustness_cold_chains() -> int:
+    """Chains of :func:`robustness_cold_command`: every damper × sensor chain of the grid and
+    the ideal damper's noise levels (as ``raildamp robustness`` without ``--quick``)."""
+    from raildamp.studies.robustness import standard_chains
+
+    return len(standard_chains())
 
 
 # -- report -----------------------------------------------------------------------------------
@@ -237,8 +377,14 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
     for r in rows:
         lines.append(f"{r.key}  {r.title}: {r.description}")
         spread = f"{min(r.walls_s):.3g}–{max(r.walls_s):.3g}"
+        if r.reference_wall_s is not None:
+            lines += _reference_lines(r, spread)
+            continue
         if r.damper is not None:
             lines += _damper_lines(r, by_key.get("W1"), spread)
+            continue
+        if r.engine == "generic":
+            lines += _generic_lines(r, by_key.get("W1"), spread)
             continue
         who = (f"engine, {r.threads} thread{'s' if r.threads > 1 else ''}:"
                if r.parallel_efficiency is not None else "engine, one core:")
@@ -289,6 +435,28 @@ def report(rows: list[Row], mach: dict, extra: dict, quick: bool) -> str:
     if "cold_s" in extra:
         lines.append(f"first run with an empty compile cache (raildamp sweep --law all --count "
                      f"200, compile + 100 s runs): {extra['cold_s']:.1f} s")
+    if "compile" in extra:
+        c = extra["compile"]
+        chains = f", {c['chains']} chains" if "chains" in c else ""
+        slowest = (f" (slowest: {c['slowest'][0][0]}, {c['slowest'][0][1]:.1f} s)"
+                   if c["slowest"] else "")
+        lines.append(f"cold build of the robustness study's kernels ({c['command']}{chains}; "
+                     f"empty compile cache, RAILDAMP_JIT_LOG): {c['wall_s']:.1f} s wall, "
+                     f"{c['compilations']} compilation{'s' if c['compilations'] != 1 else ''} "
+                     f"taking {c['compile_s']:.1f} s{slowest}"
+                     + (f"; {c['unreadable']} unreadable log lines" if c["unreadable"] else ""))
+    if "study" in extra:
+        st = extra["study"]
+        lines.append(f"study of {st['groups']:,} groups (2 laws × 2 frequencies × 1 s): "
+                     f"{st['study_s']:.2f} s; one simulate call over the same "
+                     f"{st['scenarios']:,} scenarios: {st['simulate_s']:.2f} s (engine "
+                     f"{st['engine_s']:.2f} s)")
+    if "sweep" in extra:
+        sw = extra["sweep"]
+        lines.append(f"raildamp sweep of the paper grid, warm, a new process: "
+                     f"{sw['wall_s']:.2f} s wall, engine {sw['engine_s']:.2f} s (it counts the "
+                     f"kernels' loading): {sw['overhead_s']:.2f} s beside it (imports, "
+                     f"fc/fcn, writing)")
     if "write" in extra:
         w = extra["write"]
         lines.append(f"results writer: {w['rows']:,} rows (sh, 10 steps each) simulated in "
@@ -330,6 +498,49 @@ def _damper_lines(r: Row, w1: Row | None, spread: str) -> list[str]:
     return lines
 
 
+def _generic_lines(r: Row, w1: Row | None, spread: str) -> list[str]:
+    """The lines of W1g, W1 on the generic kernel: its time per scenario-step against W1's
+    in the same run (no baselines, no parallel-efficiency line)."""
+    lines = [f"  engine, {r.threads} thread{'s' if r.threads > 1 else ''}:  wall "
+             f"{r.wall_s:.3f} s (median of {len(r.walls_s)}: {spread}), "
+             f"{r.ns_per_step:.3g} ns/scenario-step, "
+             f"{r.steps_per_s / 1e6:,.1f} M scenario-steps/s (the generic kernel, forced)"]
+    if r.scaled:
+        lines.append(f"  scaled: {r.scaled}; compared per scenario-step")
+    if w1 is not None:
+        line = (f"  against W1 (quarter-vehicle kernel, same run): "
+                f"{r.ns_per_step / w1.ns_per_step:,.2f}x its time per scenario-step "
+                f"(target <= 1.2x)")
+        if len(r.laws) == 7:  # the paper grid: what W1's scenario-steps would take
+            line += (f"; W1's {w1.scenario_steps / 1e6:.4g} M scenario-steps: about "
+                     f"{_fmt_time(r.ns_per_step * w1.scenario_steps * 1e-9)}")
+        lines.append(line)
+    else:
+        lines.append("  against W1: n/a (W1 did not run; select it too)")
+    lines.append(f"  numpy, solve_ivp baselines: {r.numpy_plan}")
+    lines.append("  parallel efficiency: not measured (W1's is the quarter-vehicle kernel's)")
+    lines.append("  roofline: n/a (the generic kernel; its operations are not counted)")
+    lines.append("")
+    return lines
+
+
+def _reference_lines(r: Row, spread: str) -> list[str]:
+    """The lines of W4t, a chain timed against the same ride on the ideal chain."""
+    ref_spread = f"{min(r.reference_walls_s):.3g}–{max(r.reference_walls_s):.3g}"
+    ratio = r.wall_s / r.reference_wall_s
+    return [f"  engine, {r.threads} thread{'s' if r.threads > 1 else ''}:  wall "
+            f"{r.wall_s:.3f} s (median of {len(r.walls_s)}: {spread}), "
+            f"{r.ns_per_step:.3g} ns/scenario-step, "
+            f"{r.steps_per_s / 1e6:,.2f} M scenario-steps/s (the generic kernel)",
+            f"  ideal chain ({r.reference}): wall {r.reference_wall_s:.3f} s (median of "
+            f"{len(r.reference_walls_s)}: {ref_spread}), {r.reference_ns_per_step:.3g} "
+            f"ns/scenario-step",
+            f"  against the ideal-chain ride (same run): {ratio:,.1f}x its time per "
+            f"scenario-step (target <= 5x)",
+            f"  numpy, solve_ivp baselines: {r.numpy_plan}",
+            "  roofline: n/a (the damper's sub-steps vary per scenario and step)", ""]
+
+
 REFERENCE_MACHINE = ("a 2-core AMD EPYC (Zen 4, AVX-512) virtual machine at 2.60 GHz, "
                      "load average about 1 (docs/performance.md)")
 
@@ -367,15 +578,26 @@ def measured_targets(rows: list[Row], extra: dict) -> dict:
         out["W5 speed-up over numpy"] = by["W5"].numpy_s / by["W5"].wall_s
     if "stability_s" in extra:
         out["stability sweep, 56 speeds [s]"] = extra["stability_s"]["median_s"]
+    if "W1g" in by and "W1" in by:
+        out["W1g / W1 time per scenario-step"] = by["W1g"].ns_per_step / by["W1"].ns_per_step
     if "W4" in by and "W1" in by:
         out["W4 / W1 time per scenario-step"] = by["W4"].ns_per_step / by["W1"].ns_per_step
+    if "W4t" in by and by["W4t"].reference_wall_s is not None:
+        out["W4t / ideal-chain ride time per scenario-step"] = (
+            by["W4t"].ns_per_step / by["W4t"].reference_ns_per_step)
     if "import_s" in extra:
         out["import raildamp [s]"] = extra["import_s"]
     if "cold_s" in extra:
         out["first run, empty cache [s]"] = extra["cold_s"]
+    if "compile" in extra:
+        out["cold robustness, empty cache [s]"] = extra["compile"]["wall_s"]
     if "write" in extra:
         out["write / simulate time, result rows"] = (extra["write"]["write_s"]
                                                      / extra["write"]["simulate_s"])
+    if "study" in extra:
+        out["study / one simulate call, small groups"] = extra["study"]["ratio"]
+    if "sweep" in extra:
+        out["raildamp sweep, wall minus engine [s]"] = extra["sweep"]["overhead_s"]
     return out
 
 
@@ -385,25 +607,32 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
     """Run the suite and print the report; returns the results as a dictionary.
 
     ``progress(done, total)`` is called after each step (a workload, the results writer,
-    the import timing, the cold start). ``only``: the workloads to run (e.g. ``("W5",)``);
-    then the writer, import and cold-start lines are left out too."""
-    from raildamp.studies.bench import count_operations, stability_sweep_time, write_speed
+    the import timing, the cold start, the cold robustness build). ``cold``: whether the
+    two empty-cache lines run (default: not with ``quick``). ``only``: the workloads to run
+    (e.g. ``("W5",)``), and of :data:`LINES` the lines (``"compile"``: the cold robustness
+    build); then the writer, import and cold-start lines are left out too."""
+    from raildamp.studies.bench import (count_operations, stability_sweep_time, study_throughput,
+                                        sweep_overhead, write_speed)
 
     custom = suite is not None  # the tests' miniature suite: a miniature writer line too
     suite = all_workloads(quick=quick) if suite is None else suite
     if only:
-        unknown = sorted(set(only) - {wl.key for wl in suite})
+        unknown = sorted(set(only) - {wl.key for wl in suite} - set(LINES))
         if unknown:
             raise ValueError(f"unknown workload {', '.join(unknown)}; the suite has "
-                             f"{', '.join(wl.key for wl in suite)}")
+                             f"{', '.join([*(wl.key for wl in suite), *LINES])}")
         suite = [wl for wl in suite if wl.key in only]
     repeats = repeats or (3 if quick else 5)
     cold = (not quick) if cold is None else cold
+    compile_line = "compile" in only if only else cold
+    study_line = "study" in only if only else True
+    sweep_line = ("sweep" in only if only else True) and not custom
     mach = machine()
     extra = {"clock_ghz": measured_clock_ghz()}
     laws = sorted({law for wl in suite if not getattr(wl, "generic", False) for law in wl.laws})
     counts = {law: count_operations(law) for law in laws}
-    steps = len(suite) + (0 if only else 2 + bool(cold))
+    steps = (len(suite) + (0 if only else 2 + bool(cold)) + bool(compile_line) + study_line
+             + sweep_line)
     report_step = progress or (lambda done, total: None)
     rows = []
     for wl in suite:
@@ -421,11 +650,25 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
         report_step(len(rows) + 2, steps)
     if cold:
         extra["cold_s"] = cold_start()
+        report_step(steps - bool(compile_line), steps)
+    done = steps - bool(compile_line) - study_line - sweep_line
+    if study_line:
+        extra["study"] = study_throughput(100 if custom else STUDY_GROUPS_QUICK if quick
+                                          else STUDY_GROUPS)
+        done += 1
+        report_step(done, steps)
+    if sweep_line:
+        extra["sweep"] = sweep_overhead(repeats=1 if quick else 3)
+        done += 1
+        report_step(done, steps)
+    if compile_line:
+        extra["compile"] = cold_compile()
         report_step(steps, steps)
     text = report(rows, mach, extra, quick)
     out(text)
     result = {"machine": mach, "extra": extra, "counts": counts,
-              "workloads": [{**asdict(r), "ns_per_step": r.ns_per_step} for r in rows],
+              "workloads": [{**asdict(r), "ns_per_step": r.ns_per_step,
+                             "reference_ns_per_step": r.reference_ns_per_step} for r in rows],
               "targets": measured_targets(rows, extra)}
     if json_path:
         from raildamp._io import atomic_write_text
@@ -435,8 +678,8 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
 
 
 def all_workloads(*, quick: bool = False) -> list:
-    """W1–W4 (``workloads.py``) and W5, the full-vehicle ride (``full_vehicle.py``), when
-    the installed raildamp has the ``full-lateral`` model."""
+    """W1, W1g, W2, W3, W4, W4t (``workloads.py``) and W5, the full-vehicle ride
+    (``full_vehicle.py``), when the installed raildamp has the ``full-lateral`` model."""
     import full_vehicle as FV
 
     from raildamp.models import list_models
@@ -451,10 +694,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="benchmarks/runner.py", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="short versions (a few seconds each)")
     ap.add_argument("--repeats", type=int, default=None, help="engine repeats (median)")
-    ap.add_argument("--no-cold", action="store_true", help="skip the empty-cache first run")
+    ap.add_argument("--no-cold", action="store_true",
+                    help="skip the empty-cache first run and the cold robustness build")
     ap.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     ap.add_argument("--workload", action="append", default=None, metavar="KEY",
-                    help="run only this workload (repeatable, e.g. W5)")
+                    help="run only this workload (repeatable, e.g. W5; or compile: the "
+                         "cold robustness build)")
     args = ap.parse_args(argv)
     run(quick=args.quick, repeats=args.repeats, cold=False if args.no_cold else None,
         json_path=args.json, only=tuple(args.workload) if args.workload else None)

@@ -7,6 +7,7 @@ line the issue asks for, and that the operation count reads the compiled kernel.
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -26,7 +27,8 @@ import workloads  # noqa: E402
 
 
 def test_workloads_have_the_sizes_of_the_issue():
-    w1, w2, w3, w4 = workloads.workloads()
+    by = {w.key: w for w in workloads.workloads()}
+    w1, w2, w3, w4 = by["W1"], by["W2"], by["W3"], by["W4"]
     assert w1.scenario_steps == 7 * 200 * 100_000  # 140 M
     assert (len(w2.laws), len(w2.frequency_hz), w2.n_steps) == (512, 40, 30_000)
     assert len(set(w2.laws)) == 1 and len({tuple(sorted(v.items())) for v in w2.variants}) == 512
@@ -34,15 +36,32 @@ def test_workloads_have_the_sizes_of_the_issue():
     assert (w4.laws, w4.damper, w4.sensors, w4.n_steps) == (w1.laws, "bouc-wen", "typical",
                                                              10_000)
     assert list(w4.frequency_hz) == list(w1.frequency_hz) and w4.dt_s == w1.dt_s
+    # W1g: W1 on the generic kernel, shorter (compared per scenario-step), no baselines
+    w1g = by["W1g"]
+    assert (w1g.laws, w1g.engine, w1g.baselines) == (w1.laws, "generic", False)
+    assert list(w1g.frequency_hz) == list(w1.frequency_hz) and w1g.dt_s == w1.dt_s
+    assert w1g.n_steps == 10_000 and "100 s" in w1g.scaled
+    # W4t: 7 laws × 20 track seeds × 120 s, bouc-wen with the Kalman-filtered typical sensors
+    from raildamp.control import PAPER_LAWS
+
+    w4t = by["W4t"]
+    assert (w4t.laws, w4t.seeds, w4t.n_steps) == (tuple(PAPER_LAWS), tuple(range(1, 21)),
+                                                   120_000)
+    assert (w4t.damper, w4t.sensors, w4t.estimator) == ("bouc-wen", "typical", "kalman")
+    assert (w4t.track, w4t.speed_kmh, w4t.model) == ("german-low", 250.0, "quarter-lateral")
+    assert w4t.scenario_steps == 7 * 20 * 120_000
     quick = workloads.workloads(quick=True)
-    assert [w.key for w in quick] == ["W1", "W2", "W3", "W4"]
-    assert all(q.scenario_steps < w.scenario_steps for q, w in zip(quick, (w1, w2, w3, w4)))
+    assert [w.key for w in quick] == ["W1", "W1g", "W2", "W3", "W4", "W4t"]
+    assert all(q.scenario_steps < by[q.key].scenario_steps for q in quick)
+    assert len(quick[-1].seeds) < len(w4t.seeds)
 
 
 def test_every_workload_of_the_suite_is_selectable_on_the_cli():
     import runner
 
-    assert set(cli_bench.WORKLOADS) == {wl.key for wl in runner.all_workloads(quick=True)}
+    keys = {wl.key for wl in runner.all_workloads(quick=True)}
+    assert set(cli_bench.WORKLOADS) == keys | set(runner.LINES)
+    assert {"compile", "study", "sweep"} <= set(runner.LINES) and not keys & set(runner.LINES)
 
 
 @pytest.mark.skipif(numba.config.DISABLE_JIT, reason="counts in the compiled kernel's IR")
@@ -62,7 +81,7 @@ def test_suite_runs_every_workload_against_both_baselines(capsys):
     result = runner.run(suite=workloads.tiny_workloads(), repeats=1, cold=False,
                         import_repeats=1)
     text = capsys.readouterr().out
-    for key in ("W1", "W2", "W3", "W4"):
+    for key in ("W1", "W1g", "W2", "W3", "W4", "W4t"):
         assert f"{key}  " in text
     for phrase in ("ns/scenario-step", "numpy baseline", "solve_ivp baseline", "x faster",
                    "parallel efficiency", "roofline", "GFLOP/s", "of peak", "import raildamp",
@@ -72,14 +91,94 @@ def test_suite_runs_every_workload_against_both_baselines(capsys):
     assert "with the bouc-wen damper and perfect sensors" in text
     assert "against W1 (ideal damper, same run)" in text and "(target <= 10x)" in text
     rows = {w["key"]: w for w in result["workloads"]}
-    assert set(rows) == {"W1", "W2", "W3", "W4"}
+    assert set(rows) == {"W1", "W1g", "W2", "W3", "W4", "W4t"}
+    no_baselines = {"W1g", "W4t"}
     for row in rows.values():
-        assert row["wall_s"] > 0 and row["numpy_s"] > 0
-        assert row["scipy_s"] is None if row["key"] == "W4" else row["scipy_s"] > 0
-        assert row["flops_per_step"] > 0
+        assert row["wall_s"] > 0 and math.isfinite(row["ns_per_step"]) and row["ns_per_step"] > 0
+        assert row["numpy_s"] is None if row["key"] in no_baselines else row["numpy_s"] > 0
+        assert (row["scipy_s"] is None if row["key"] in no_baselines | {"W4"} else
+                row["scipy_s"] > 0)
+        if row["key"] in no_baselines:  # the generic kernel: no lane step counted
+            assert math.isnan(row["flops_per_step"])
+        else:
+            assert row["flops_per_step"] > 0
     assert "W4 / W1 time per scenario-step" in result["targets"]
     assert rows["W3"]["parallel_efficiency"] is None  # one scenario: one core
     assert "W1 speed-up over numpy" in result["targets"]
+    # W1g: W1 on the generic kernel, compared with W1 per scenario-step
+    assert rows["W1g"]["engine"] == "generic" and rows["W1g"]["parallel_efficiency"] is None
+    assert 'on the generic kernel (engine="generic")' in text
+    assert "against W1 (quarter-vehicle kernel, same run)" in text and "(target <= 1.2x)" in text
+    assert "scaled: 0.02 s per scenario instead of W1's 0.05 s" in text
+    ratio = result["targets"]["W1g / W1 time per scenario-step"]
+    assert math.isfinite(ratio) and ratio > 0
+    # W4t: the realistic chain on track against the same ride on the ideal chain
+    w4t = rows["W4t"]
+    assert w4t["scenario_steps"] == 2 * 2 * 2000
+    assert w4t["reference_wall_s"] > 0 and len(w4t["reference_walls_s"]) == 1
+    assert w4t["reference_ns_per_step"] > 0 and "quarter-vehicle kernel" in w4t["reference"]
+    assert "2 track seeds (german-low, 250 km/h)" in text and "(kalman estimator)" in text
+    assert "against the ideal-chain ride (same run)" in text and "(target <= 5x)" in text
+    ratio = result["targets"]["W4t / ideal-chain ride time per scenario-step"]
+    assert math.isfinite(ratio) and ratio > 0
+    assert "W1g / W1 time per scenario-step" in text
+    assert "W4t / ideal-chain ride time per scenario-step" in text
+
+
+def test_jit_log_is_read_line_by_line(tmp_path):
+    import runner
+
+    log = tmp_path / "jit.log"
+    log.write_text("2026-01-01T00:00:00\t11\t2.50\tgen_a_batch\tthe a kernel\n"
+                   "2026-01-01T00:00:03\t11\t0.25\tloop_bouc_wen\t\n"
+                   "\n"
+                   "not a log line\n"
+                   "2026-01-01T00:00:04\t12\t7.00\tgen_b_batch\tthe b\tkernel\n")
+    got = runner.read_jit_log(log)
+    assert (got["compilations"], got["processes"], got["unreadable"]) == (3, 2, 1)
+    assert got["compile_s"] == pytest.approx(9.75)
+    assert got["slowest"] == [["gen_b_batch", 7.0], ["gen_a_batch", 2.5],
+                              ["loop_bouc_wen", 0.25]]
+    empty = runner.read_jit_log(tmp_path / "never-written.log")  # nothing compiled
+    assert (empty["compilations"], empty["compile_s"], empty["slowest"]) == (0, 0.0, [])
+
+
+def test_cold_compile_runs_with_an_empty_cache_and_a_fresh_log():
+    import runner
+
+    # a stand-in for the robustness build: checks its environment, logs two compilations
+    code = ("import os; cache = os.environ['RAILDAMP_CACHE_DIR']; "
+            "assert os.path.isdir(cache) and not os.listdir(cache); "
+            "log = os.environ['RAILDAMP_JIT_LOG']; assert not os.path.exists(log); "
+            "open(log, 'a').write('t\\t1\\t1.5\\tk1\\td\\n' 't\\t1\\t0.5\\tk2\\td\\n')")
+    got = runner.cold_compile([sys.executable, "-c", code])
+    assert got["wall_s"] > 0 and got["compilations"] == 2
+    assert got["compile_s"] == pytest.approx(2.0) and "chains" not in got
+    with pytest.raises(RuntimeError, match="exit 3"):
+        runner.cold_compile([sys.executable, "-c", "raise SystemExit(3)"])
+    # the real command: raildamp robustness --quick on every chain of the grid
+    cmd = runner.robustness_cold_command("OUT")
+    assert cmd[1:5] == ["-m", "raildamp", "robustness", "--quick"] and cmd[-2:] == ["--out", "OUT"]
+    assert "bouc-wen-continuous" in cmd[cmd.index("--dampers") + 1]
+    assert "typical-kalman" in cmd[cmd.index("--sensors") + 1]
+
+
+def test_compile_line_is_reported_and_selectable(monkeypatch, capsys):
+    import runner
+
+    fake = {"command": "raildamp robustness --quick ...", "wall_s": 42.0, "compilations": 3,
+            "compile_s": 30.5, "processes": 1, "slowest": [["gen_x_batch", 20.0]],
+            "unreadable": 0, "chains": 27}
+    monkeypatch.setattr(runner, "cold_compile", lambda: fake)
+    result = runner.run(suite=workloads.tiny_workloads(), only=("compile",), quick=True)
+    text = capsys.readouterr().out
+    assert result["workloads"] == [] and result["extra"]["compile"] == fake
+    assert result["targets"]["cold robustness, empty cache [s]"] == 42.0
+    assert "cold build of the robustness study's kernels" in text
+    assert "3 compilations taking 30.5 s (slowest: gen_x_batch, 20.0 s)" in text
+    assert "cold robustness, empty cache [s]: 42 (<= 180)" in text
+    with pytest.raises(ValueError, match="compile"):
+        runner.run(suite=workloads.tiny_workloads(), only=("nope",))
 
 
 def test_targets_say_where_they_were_set_and_how_loaded_this_machine_is():

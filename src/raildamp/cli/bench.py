@@ -17,23 +17,36 @@ batch: 512 parameter variants × 40 frequencies × 30 s), W3 (one scenario, one 
 (the full-vehicle ride study: 11 laws × 3 speeds × 120 s on the 17-DOF full-lateral model,
 with the 56-speed stability sweep timed beside it), each against the plain-numpy and
 solve_ivp baselines run in the same process (on a part of the workload, scaled; the
-scaling is printed), and W4 (the paper grid with the bouc-wen damper and the typical
-sensors, 10 s per scenario) against W1's time per scenario-step (target <= 10x) and its own
-numpy baseline. Prints per workload: wall time, ns per scenario-step, the ratio to
-each baseline, the parallel efficiency (1 thread against all)
-and a roofline line; then import time, a first run with an empty compile cache, the results
-writer (1M rows simulated, then written as CSV: writing must be the faster), and the
-targets, with this machine and its load beside them: the targets were set on the reference
-machine of docs/performance.md (2-core AMD EPYC, Zen 4), and a slower or loaded machine
-misses them without anything being wrong. Needs the source checkout (the suite lives in
-benchmarks/, next to src/).
+scaling is printed); W1g (the paper grid forced onto the generic kernel, engine="generic",
+10 s per scenario) against W1's time per scenario-step (target <= 1.2x), no baselines; W4
+(the paper grid with the bouc-wen damper and the typical sensors, 10 s per scenario)
+against W1's time per scenario-step (target <= 10x) and its own numpy baseline; and W4t
+(7 laws × 20 seeds of German low-interference track × 120 s at 250 km/h, the bouc-wen
+damper and the typical sensors with the kalman estimator) against the same ride with the
+ideal damper and perfect sensors (target <= 5x), no baselines. Prints per workload: wall
+time, ns per scenario-step, the ratio to each baseline, the parallel efficiency (1 thread
+against all) and a roofline line; then import time, a first run with an empty compile
+cache, a cold build of the robustness study's kernels (raildamp robustness --quick on
+every damper × sensor chain of its grid, empty cache: wall time, the number of
+compilations and their seconds, from RAILDAMP_JIT_LOG), a study of 10,000 small groups
+(2 laws × 2 frequencies × 1 s) against one simulate call over the same scenarios (target
+<= 2x), raildamp sweep of the paper grid in a new process (wall time minus the engine's,
+target <= 0.5 s), the results writer (1M rows simulated, then written as CSV: writing
+must be the faster), and the targets, with this
+machine and its load beside them: the targets were set on the reference machine of
+docs/performance.md (2-core AMD EPYC, Zen 4), and a slower or loaded machine misses them
+without anything being wrong. Needs the source checkout (the suite lives in benchmarks/,
+next to src/).
 
 example: raildamp bench --quick
 """
 
 
-#: The workload keys of the suite (W5 needs the full-lateral model).
-WORKLOADS = ("W1", "W2", "W3", "W4", "W5")
+#: The workload keys of the suite (W5 needs the full-lateral model), and its other lines:
+#: ``compile``, the cold build of the robustness study's kernels; ``study``, a study of
+#: many small groups against one simulate call; ``sweep``, what ``raildamp sweep`` spends
+#: beside the engine.
+WORKLOADS = ("W1", "W1g", "W2", "W3", "W4", "W4t", "W5", "compile", "study", "sweep")
 
 
 def add_parser(subparsers) -> None:
@@ -41,17 +54,22 @@ def add_parser(subparsers) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--quick", action="store_true",
                    help="short versions of the workloads (W1–W3 about 15 s in all on the "
-                        "reference machine; the full W1–W3 about 1½ minutes; W4 minutes more)")
+                        "reference machine; the full W1–W3 about 1½ minutes; W4 and W4t "
+                        "minutes more)")
     p.add_argument("--repeats", type=int, default=None, metavar="N",
                    help="engine repeats per workload, the median is reported "
                         "(default 5, or 3 with --quick)")
     p.add_argument("--no-cold", action="store_true",
-                   help="skip the first run with an empty compile cache")
+                   help="skip the two empty-cache lines: the first run and the cold "
+                        "robustness build (--quick skips them too; --workload compile "
+                        "runs the second alone)")
     p.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     p.add_argument("--workload", action="append", default=None, metavar="KEY",
-                   help="run only this workload (repeatable: W1, W2, W3, W4, W5; W4 is "
-                        "compared with W1 when both run); the writer, "
-                        "import and cold-start lines are then left out")
+                   help="run only this workload (repeatable: W1, W1g, W2, W3, W4, W4t, W5, "
+                        "or a line: compile, the cold robustness build; study, 10,000 small "
+                        "groups against one simulate call; sweep, raildamp sweep's time "
+                        "beside the engine; W1g and W4 are compared with W1 when both run); "
+                        "the writer, import and cold-start lines are then left out")
     p.add_argument("--c-library", action="store_true",
                    help="instead: the C library's step time per law [ns], median and max over "
                         "c/vectors/, float64 and float32 (what `make -C c bench` prints; "

@@ -10,7 +10,8 @@ import re
 
 import numpy as np
 
-__all__ = ["count_operations", "write_speed", "stability_sweep_time", "STABILITY_COMMAND"]
+__all__ = ["count_operations", "write_speed", "stability_sweep_time", "STABILITY_COMMAND",
+           "study_throughput", "sweep_overhead"]
 
 #: The stability sweep W5 is timed with: 56 speeds, 50 to 600 km/h.
 STABILITY_COMMAND = ("stability", "--model", "full-lateral", "--speed-kmh", "50:600:10")
@@ -130,3 +131,84 @@ def stability_sweep_time(*, repeats: int = 5) -> dict:
         times = [once() for _ in range(max(1, int(repeats)))]
     return {"command": "raildamp " + " ".join(STABILITY_COMMAND), "times_s": times,
             "median_s": statistics.median(times)}
+
+
+def study_throughput(n_groups: int = 10_000) -> dict:
+    """Seconds of a study of ``n_groups`` small groups (2 laws × 2 frequencies × 1 s: a
+    ``cmin`` × ``cmax`` grid) against one :func:`~raildamp.simulate.simulate` call over the
+    same scenarios (every law of every group as a ``(law, parameters)`` controller), warm,
+    in this process: how much the study adds to the engine.
+
+    Returns
+    -------
+    dict
+        ``groups``, ``scenarios``, ``study_s``, ``simulate_s``, ``engine_s`` (the kernels'
+        part of the simulate call) and ``ratio`` (study over simulate).
+    """
+    import math
+    import time
+
+    from ..excitation import SteppedSine
+    from ..simulate import Controller, simulate
+    from .grid_study import run_study, study_from_dict
+
+    side = max(1, int(math.isqrt(int(n_groups))))
+    cmin = np.linspace(2000.0, 4000.0, side).tolist()
+    cmax = np.linspace(40000.0, 60000.0, max(1, int(n_groups) // side)).tolist()
+    laws, freqs = ["passive", "sh"], [1.5, 6.6]
+    data = {"study": {"laws": laws}, "frequencies": {"freqs": freqs},
+            "simulation": {"duration": 1.0}, "vary": {"cmin": cmin, "cmax": cmax}}
+    run_study(study_from_dict({**data, "vary": {"cmin": cmin[:2]}}))  # compile or load
+    config = study_from_dict(data)
+    t0 = time.perf_counter()
+    run_study(config)
+    study_s = time.perf_counter() - t0
+    controllers = [Controller(law, g["params"]) for g in config.groups() for law in laws]
+    t0 = time.perf_counter()
+    result = simulate(controllers, SteppedSine(freqs), duration=1.0)
+    simulate_s = time.perf_counter() - t0
+    return {"groups": len(config.groups()), "scenarios": len(controllers) * len(freqs),
+            "study_s": study_s, "simulate_s": simulate_s,
+            "engine_s": float(result.provenance.get("kernel_time_s", float("nan"))),
+            "ratio": study_s / simulate_s}
+
+
+def sweep_overhead(*, repeats: int = 3) -> dict:
+    """``raildamp sweep`` of the paper grid (its defaults: 7 laws × 200 frequencies ×
+    100 s) in a new process, warm (a first run untimed): its wall time, the engine time it
+    reports, and their difference, what a user waits for besides the engine (imports,
+    kernel loads, fc/fcn, writing).
+
+    Returns
+    -------
+    dict
+        ``command``, ``wall_s``, ``engine_s`` and ``overhead_s`` (medians).
+    """
+    import re
+    import statistics
+    import subprocess
+    import sys
+    import tempfile
+    import time
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="raildamp-bench-sweep-") as tmp:
+        cmd = [sys.executable, "-m", "raildamp", "sweep", "--out", str(Path(tmp) / "s.csv")]
+
+        def once() -> tuple[float, float]:
+            start = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            wall = time.perf_counter() - start
+            found = re.search(r"\(engine ([0-9.]+) s\)", proc.stderr)
+            if proc.returncode != 0 or found is None:
+                from ..errors import SimulationError
+
+                raise SimulationError(f"raildamp sweep failed: {proc.stderr.strip()[-300:]}")
+            return wall, float(found.group(1))
+
+        once()
+        runs = [once() for _ in range(max(1, int(repeats)))]
+    wall = statistics.median(r[0] for r in runs)
+    engine = statistics.median(r[1] for r in runs)
+    return {"command": "raildamp sweep", "wall_s": wall, "engine_s": engine,
+            "overhead_s": statistics.median(r[0] - r[1] for r in runs)}
