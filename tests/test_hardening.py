@@ -239,8 +239,10 @@ except KeyboardInterrupt as exc:
     print("raised in", "llvmlite" if any("_raw_object" in n for n in where) else "python")
 """
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    # a test run started in the background inherits SIGINT ignored; the child must not
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          timeout=300, env=env)
+                          timeout=300, env=env,
+                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout == "raised in python\n"
     assert proc.stderr == ""  # no "Exception ignored on calling ctypes callback"
