@@ -3,7 +3,9 @@ the C controller in the Python plant, and the FMI 2.0 FMU that ``raildamp export
 writes, checked with FMPy.
 
 * ``make -C c test``: every vector row of every law, float64 to 1e-12 and float32 to 1e-5
-  relative (the selector state of the mixed laws too), and init's status codes;
+  relative (the selector state of the mixed laws too), init's status codes, a step of an
+  instance never initialised, and the FMU's FMI 2.0 state machine (``c/tests/fmu_states.c``);
+* ``make -C c sanitize``: the same under AddressSanitizer and UndefinedBehaviorSanitizer;
 * regenerating the vectors from the Python laws changes nothing;
 * closed loop: the quarter model run by ``scalar_reference`` (the plain-Python RK4 loop of
   tests/test_engine_equivalence.py) under ``sampled`` evaluation, the C controller giving
@@ -66,6 +68,40 @@ def test_make_test_passes_every_vector_in_both_precisions(tmp_path):
         assert int(rows) > 2000 and float(worst) <= (1e-12 if prec == "f64" else 1e-5)
         assert int(skipped) < 0.05 * int(rows)  # float32 skips only float64 borders
     assert "status checks f64: ok" in done.stdout and "status checks f32: ok" in done.stdout
+    assert re.search(r"^fmu state machine: \d+ messages, ok$", done.stdout, re.M)
+
+
+@pytest.mark.slow  # a subprocess
+def test_c_library_and_fmu_state_machine_are_clean_under_asan_and_ubsan(tmp_path):
+    done = subprocess.run(["make", "-C", str(ROOT / "c"), "sanitize", f"BUILD={tmp_path}"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "runtime error" not in done.stderr and "Sanitizer" not in done.stderr
+    assert done.stdout.count("status checks") == 2
+    messages = re.search(r"^fmu state machine: (\d+) messages, ok$", done.stdout, re.M)
+    assert messages and int(messages.group(1)) > 100  # every refused call logged once
+
+
+def test_c_header_law_ids_are_the_registry_ids():
+    header = (ROOT / "c" / "include" / "raildamp.h").read_text()
+    ids = {name.lower().replace("_", "-"): int(v)
+           for name, v in re.findall(r"RD_LAW_(\w+) = (\d+)", header)}
+    assert ids == {law.name: law.law_id for law in list_laws()}
+    assert f"RD_N_LAWS = {len(LAWS)}" in header
+
+
+def test_the_status_table_of_the_docs_is_the_header_s():
+    header = (ROOT / "c" / "include" / "raildamp.h").read_text()
+    codes = {name: int(v) for name, v in re.findall(r"(RD_(?:OK|ERR_\w+)) = (\d+)", header)}
+    page = (ROOT / "docs" / "controller.md").read_text()
+    table = {name: int(v) for v, name in re.findall(r"^\| (\d+) \| `(RD_\w+)` \|", page, re.M)}
+    assert table == codes and len(codes) == 11
+
+
+@pytest.mark.parametrize("law", ["modal-sh"])
+def test_a_law_without_c_implementation_is_refused(law):
+    with pytest.raises(ParameterError, match="no C implementation"):
+        controller_vector(law, PARAMS)
 
 
 def _rows(name: str):
@@ -153,6 +189,13 @@ def test_init_rejects_invalid_parameters_with_a_status(library):
     assert status(6, s18=0.001) == 7  # alpha thresholds not increasing
     assert status(8, s7=1.5) == 8  # hybrid weight
     assert status(42) == 9
+    # a failed init leaves an instance whose step refuses (RD_ERR_NOT_INITIALISED)
+    lib.rd_controller_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+    m = (ctypes.c_double * 4)(0.001, 0.01, 0.02, 0.1)
+    c = ctypes.c_double(-7.0)
+    assert lib.rd_controller_step(inst, m, ctypes.byref(c)) == 10 and c.value == -7.0
+    assert status(6) == 0 and lib.rd_controller_step(inst, m, ctypes.byref(c)) == 0
+    assert c.value != -7.0
 
 
 def test_binding_raises_our_error_on_a_rejected_vector(library, monkeypatch):
@@ -219,6 +262,7 @@ def test_fmu_layout_and_fmpy_validate(fmu_file):
     assert variables["fcn_hz"].unit == "Hz" and float(variables["fcn_hz"].start) == 1.7339
     assert variables["alpha_threshold_3"].unit == "m/s" and "alpha_4" in variables
     assert "beta_5" in variables and "beta_6" not in variables and "cgnd" not in variables
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", md.generationDateAndTime)
 
 
 def _recorded_run(name: str, frequency_hz: float, duration_s: float):
@@ -330,6 +374,7 @@ def test_export_fmu_reads_params_toml(tmp_path):
     (["--law", "sh"], {"CC": "/nonexistent/raildamp-cc"},
      "no C compiler: looked for '/nonexistent/raildamp-cc'"),
     (["--law", "sh"], {"PATH": "/nonexistent", "CC": ""}, "no C compiler: looked for 'cc'"),
+    (["--law", "modal-sh"], {}, "law 'modal-sh' has no C implementation"),
 ])
 def test_export_fmu_refuses_with_one_line_and_no_file(tmp_path, argv, env, message):
     out = tmp_path / "law.fmu"
@@ -340,3 +385,17 @@ def test_export_fmu_refuses_with_one_line_and_no_file(tmp_path, argv, env, messa
     assert done.stderr.count("\n") == 1 and done.stderr.startswith("raildamp export-fmu: error: ")
     assert message in done.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("out,message", [
+    ("", "empty path"),
+    ("missing/law.fmu", "folder"),
+    ("law.zip", "--out must end in .fmu"),
+])
+def test_export_fmu_refuses_an_output_it_cannot_write(tmp_path, monkeypatch, capsys, out,
+                                                      message):
+    monkeypatch.chdir(tmp_path)
+    assert main(["export-fmu", "--law", "sh", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []  # no folder made, nothing written

@@ -17,6 +17,15 @@
  * the output read after fmi2DoStep(t, h) is the coefficient commanded over [t, t + h)
  * from the inputs set at t. After initialisation the output is the law at the initial
  * inputs.
+ *
+ * State machine (FMI 2.0, section 4.2.4): each function checks the state it is called in.
+ * A call outside its states returns fmi2Error with a logger message naming the function
+ * and the state, and leaves the instance as it was. An error while running (parameters
+ * that rd_controller_init rejects) puts the instance in the error state, from which only
+ * fmi2GetReal, fmi2Reset, fmi2SetDebugLogging and fmi2FreeInstance are accepted. The
+ * functions of what this FMU does not have (integers, booleans, strings, FMU states,
+ * derivatives, model exchange) return fmi2Error with a message; fmi2Get*Status returns
+ * fmi2Discard (no asynchronous steps).
  */
 #include "fmi2Functions.h"
 #include "fmu_config.h"
@@ -31,11 +40,16 @@
 #define VR_PERIOD 5
 #define VR_PARAMS 100
 
-typedef enum { ST_INSTANTIATED, ST_INITIALISATION, ST_STEPPING, ST_TERMINATED } fmu_state;
+/* the states of the FMI 2.0 co-simulation state machine this FMU has, as bits */
+typedef enum {
+    ST_INSTANTIATED = 1, ST_INITIALISATION = 2, ST_STEPPING = 4, ST_TERMINATED = 8,
+    ST_ERROR = 16
+} fmu_state;
+#define ST_ANY (ST_INSTANTIATED | ST_INITIALISATION | ST_STEPPING | ST_TERMINATED | ST_ERROR)
 
 typedef struct {
     fmi2CallbackFunctions cb;
-    fmi2String name;
+    char *name;          /* a copy of instanceName (the master may free its own) */
     fmi2Boolean logging;
     fmu_state state;
     double params[RD_N_PACKED];
@@ -43,16 +57,48 @@ typedef struct {
     double start_s;
     double inputs[4];
     double c;
-    long next_sample;
+    double next_sample;  /* index of the next sampling instant (a double: no overflow) */
     rd_controller ctrl;
 } fmu_instance;
 
 static const double default_params[RD_N_PACKED] = RD_FMU_DEFAULT_PARAMS;
 
-static void log_error(fmu_instance *f, const char *message)
+static const char *state_name(fmu_state s)
+{
+    switch (s) {
+    case ST_INSTANTIATED: return "instantiated";
+    case ST_INITIALISATION: return "initialization mode";
+    case ST_STEPPING: return "step complete";
+    case ST_TERMINATED: return "terminated";
+    case ST_ERROR: return "error";
+    default: return "unknown";
+    }
+}
+
+static void log_error(fmu_instance *f, const char *function, const char *message)
 {
     if (f != NULL && f->cb.logger != NULL)
-        f->cb.logger(f->cb.componentEnvironment, f->name, fmi2Error, "error", "%s", message);
+        f->cb.logger(f->cb.componentEnvironment, f->name, fmi2Error, "logStatusError", "%s: %s",
+                     function, message);
+}
+
+/* whether `c` may call `function` now; logs the refusal otherwise */
+static int allowed(fmi2Component c, int states, const char *function)
+{
+    fmu_instance *f = (fmu_instance *)c;
+    if (f == NULL) return 0;
+    if (f->state & states) return 1;
+    if (f->cb.logger != NULL)
+        f->cb.logger(f->cb.componentEnvironment, f->name, fmi2Error, "logStatusError",
+                     "%s: not allowed in state %s", function, state_name(f->state));
+    return 0;
+}
+
+/* what this FMU does not have: refused with a message */
+static fmi2Status unsupported(fmi2Component c, const char *function)
+{
+    log_error((fmu_instance *)c, function, "not supported by this co-simulation FMU");
+    return fmi2Error;
 }
 
 /* the controller's step from the current inputs */
@@ -64,8 +110,7 @@ static void sample(fmu_instance *f)
     m.relative_velocity = f->inputs[1];
     m.body_velocity = f->inputs[2];
     m.body_acceleration = f->inputs[3];
-    rd_controller_step(&f->ctrl, &m, &c);
-    f->c = c;
+    if (rd_controller_step(&f->ctrl, &m, &c) == RD_OK) f->c = c;
 }
 
 /* whether `vr` is an exposed parameter slot (value reference 100 + slot) */
@@ -85,7 +130,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t n,
                                const fmi2String categories[])
 {
     (void)n; (void)categories;
-    if (c == NULL) return fmi2Error;
+    if (!allowed(c, ST_ANY, "fmi2SetDebugLogging")) return fmi2Error;
     ((fmu_instance *)c)->logging = loggingOn;
     return fmi2OK;
 }
@@ -96,20 +141,29 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean loggingOn)
 {
     fmu_instance *f;
+    const char *name = instanceName != NULL ? instanceName : "";
+    size_t n = strlen(name) + 1;
     (void)resourceLocation; (void)visible;
     if (functions == NULL || functions->allocateMemory == NULL || functions->freeMemory == NULL)
         return NULL;
     if (fmuType != fmi2CoSimulation || guid == NULL || strcmp(guid, RD_FMU_GUID) != 0) {
         if (functions->logger != NULL)
-            functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "error",
-                              "this FMU is co-simulation only, GUID %s", RD_FMU_GUID);
+            functions->logger(functions->componentEnvironment, name, fmi2Error,
+                              "logStatusError",
+                              "fmi2Instantiate: this FMU is co-simulation only, GUID %s",
+                              RD_FMU_GUID);
         return NULL;
     }
     f = (fmu_instance *)functions->allocateMemory(1, sizeof(fmu_instance));
     if (f == NULL) return NULL;
     memset(f, 0, sizeof *f);
+    f->name = (char *)functions->allocateMemory(n, 1);
+    if (f->name == NULL) {
+        functions->freeMemory(f);
+        return NULL;
+    }
+    memcpy(f->name, name, n);
     f->cb = *functions;
-    f->name = instanceName;
     f->logging = loggingOn;
     memcpy(f->params, default_params, sizeof f->params);
     f->period_s = RD_FMU_SAMPLE_PERIOD_S;
@@ -120,21 +174,27 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c)
 {
     fmu_instance *f = (fmu_instance *)c;
-    if (f != NULL) f->cb.freeMemory(f);
+    if (f == NULL) return;
+    f->cb.freeMemory(f->name);
+    f->cb.freeMemory(f);
 }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
     (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    if (c == NULL) return fmi2Error;
+    if (!allowed(c, ST_INSTANTIATED, "fmi2SetupExperiment")) return fmi2Error;
+    if (!isfinite(startTime)) {
+        log_error((fmu_instance *)c, "fmi2SetupExperiment", "startTime must be finite");
+        return fmi2Error;
+    }
     ((fmu_instance *)c)->start_s = startTime;
     return fmi2OK;
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    if (c == NULL) return fmi2Error;
+    if (!allowed(c, ST_INSTANTIATED, "fmi2EnterInitializationMode")) return fmi2Error;
     ((fmu_instance *)c)->state = ST_INITIALISATION;
     return fmi2OK;
 }
@@ -143,25 +203,27 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
     fmu_instance *f = (fmu_instance *)c;
     int status;
-    if (f == NULL) return fmi2Error;
+    if (!allowed(c, ST_INITIALISATION, "fmi2ExitInitializationMode")) return fmi2Error;
     if (!(f->period_s > 0.0) || !isfinite(f->period_s)) {
-        log_error(f, "sample_period must be positive and finite");
+        log_error(f, "fmi2ExitInitializationMode", "sample_period must be positive and finite");
+        f->state = ST_ERROR;
         return fmi2Error;
     }
     status = rd_controller_init(&f->ctrl, RD_FMU_LAW_ID, f->params);
     if (status != RD_OK) {
-        log_error(f, rd_status_text(status));
+        log_error(f, "fmi2ExitInitializationMode", rd_status_text(status));
+        f->state = ST_ERROR;
         return fmi2Error;
     }
     sample(f);
-    f->next_sample = 0;
+    f->next_sample = 0.0;
     f->state = ST_STEPPING;
     return fmi2OK;
 }
 
 fmi2Status fmi2Terminate(fmi2Component c)
 {
-    if (c == NULL) return fmi2Error;
+    if (!allowed(c, ST_STEPPING, "fmi2Terminate")) return fmi2Error;
     ((fmu_instance *)c)->state = ST_TERMINATED;
     return fmi2OK;
 }
@@ -169,12 +231,14 @@ fmi2Status fmi2Terminate(fmi2Component c)
 fmi2Status fmi2Reset(fmi2Component c)
 {
     fmu_instance *f = (fmu_instance *)c;
-    if (f == NULL) return fmi2Error;
+    if (!allowed(c, ST_ANY, "fmi2Reset")) return fmi2Error;
     memcpy(f->params, default_params, sizeof f->params);
     f->period_s = RD_FMU_SAMPLE_PERIOD_S;
+    f->start_s = 0.0;
     memset(f->inputs, 0, sizeof f->inputs);
     f->c = 0.0;
-    f->next_sample = 0;
+    f->next_sample = 0.0;
+    memset(&f->ctrl, 0, sizeof f->ctrl);
     f->state = ST_INSTANTIATED;
     return fmi2OK;
 }
@@ -184,13 +248,18 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     fmu_instance *f = (fmu_instance *)c;
     size_t i;
     int slot;
-    if (f == NULL || (nvr > 0 && (vr == NULL || value == NULL))) return fmi2Error;
+    if (!allowed(c, ST_INITIALISATION | ST_STEPPING | ST_TERMINATED | ST_ERROR, "fmi2GetReal"))
+        return fmi2Error;
+    if (nvr > 0 && (vr == NULL || value == NULL)) {
+        log_error(f, "fmi2GetReal", "NULL value reference or value array");
+        return fmi2Error;
+    }
     for (i = 0; i < nvr; ++i) {
         if (vr[i] < VR_OUTPUT) value[i] = f->inputs[vr[i] - VR_INPUTS];
         else if (vr[i] == VR_OUTPUT) value[i] = f->c;
         else if (vr[i] == VR_PERIOD) value[i] = f->period_s;
         else if ((slot = param_slot(vr[i])) >= 0) value[i] = f->params[slot];
-        else { log_error(f, "fmi2GetReal: unknown value reference"); return fmi2Error; }
+        else { log_error(f, "fmi2GetReal", "unknown value reference"); return fmi2Error; }
     }
     return fmi2OK;
 }
@@ -201,16 +270,21 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     fmu_instance *f = (fmu_instance *)c;
     size_t i;
     int slot;
-    if (f == NULL || (nvr > 0 && (vr == NULL || value == NULL))) return fmi2Error;
+    if (!allowed(c, ST_INSTANTIATED | ST_INITIALISATION | ST_STEPPING, "fmi2SetReal"))
+        return fmi2Error;
+    if (nvr > 0 && (vr == NULL || value == NULL)) {
+        log_error(f, "fmi2SetReal", "NULL value reference or value array");
+        return fmi2Error;
+    }
     for (i = 0; i < nvr; ++i) {
         if (vr[i] < VR_OUTPUT) { f->inputs[vr[i] - VR_INPUTS] = value[i]; continue; }
-        if (f->state == ST_STEPPING || f->state == ST_TERMINATED) {
-            log_error(f, "fmi2SetReal: only inputs can be set after initialisation");
+        if (f->state == ST_STEPPING) {
+            log_error(f, "fmi2SetReal", "only inputs can be set after initialisation");
             return fmi2Error;
         }
         if (vr[i] == VR_PERIOD) f->period_s = value[i];
         else if ((slot = param_slot(vr[i])) >= 0) f->params[slot] = value[i];
-        else { log_error(f, "fmi2SetReal: not a parameter or input"); return fmi2Error; }
+        else { log_error(f, "fmi2SetReal", "not a parameter or input"); return fmi2Error; }
     }
     return fmi2OK;
 }
@@ -218,54 +292,83 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
     fmu_instance *f = (fmu_instance *)c;
-    double tolerance;
+    double tolerance, elapsed;
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (f == NULL || f->state != ST_STEPPING || !(h >= 0.0)) return fmi2Error;
+    if (!allowed(c, ST_STEPPING, "fmi2DoStep")) return fmi2Error;
+    if (!(h >= 0.0) || !isfinite(h)) {
+        log_error(f, "fmi2DoStep", "the communication step size must be finite and >= 0");
+        return fmi2Error;
+    }
+    if (!isfinite(t)) {
+        log_error(f, "fmi2DoStep", "the communication point must be finite");
+        return fmi2Error;
+    }
     /* sample when t reaches the next sampling instant (1e-6 of a period absorbs the
      * rounding of the master's time) */
     tolerance = 1e-6 * f->period_s;
-    if (t - f->start_s + tolerance >= (double)f->next_sample * f->period_s) {
+    elapsed = t - f->start_s + tolerance;
+    if (elapsed >= f->next_sample * f->period_s) {
         sample(f);
-        f->next_sample = (long)floor((t - f->start_s + tolerance) / f->period_s) + 1;
+        f->next_sample = floor(elapsed / f->period_s) + 1.0;
     }
     return fmi2OK;
 }
 
-fmi2Status fmi2CancelStep(fmi2Component c) { (void)c; return fmi2Error; }
+fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    if (!allowed(c, 0, "fmi2CancelStep")) return fmi2Error;  /* no step is ever pending */
+    return fmi2Error;
+}
 
 /* ---- what this FMU does not have: no integers, booleans, strings, states, derivatives -- */
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[])
-{ (void)c; (void)vr; (void)value; return nvr == 0 ? fmi2OK : fmi2Error; }
-fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { (void)c; (void)s; return fmi2Error; }
-fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { (void)c; (void)s; return fmi2Error; }
+#define RD_NO_VARIABLES(fn, type, cnst)                                                      \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,               \
+                  cnst type value[])                                                         \
+    {                                                                                        \
+        (void)vr; (void)value;                                                               \
+        if (!allowed(c, ST_ANY, #fn)) return fmi2Error;                                      \
+        return nvr == 0 ? fmi2OK : unsupported(c, #fn);                                      \
+    }
+RD_NO_VARIABLES(fmi2GetInteger, fmi2Integer, )
+RD_NO_VARIABLES(fmi2GetBoolean, fmi2Boolean, )
+RD_NO_VARIABLES(fmi2GetString, fmi2String, )
+RD_NO_VARIABLES(fmi2SetInteger, fmi2Integer, const)
+RD_NO_VARIABLES(fmi2SetBoolean, fmi2Boolean, const)
+RD_NO_VARIABLES(fmi2SetString, fmi2String, const)
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s)
+{ (void)s; return unsupported(c, "fmi2GetFMUstate"); }
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s)
+{ (void)s; return unsupported(c, "fmi2SetFMUstate"); }
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s)
+{ (void)s; return unsupported(c, "fmi2FreeFMUstate"); }
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n)
-{ (void)c; (void)s; (void)n; return fmi2Error; }
+{ (void)s; (void)n; return unsupported(c, "fmi2SerializedFMUstateSize"); }
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n)
-{ (void)c; (void)s; (void)b; (void)n; return fmi2Error; }
+{ (void)s; (void)b; (void)n; return unsupported(c, "fmi2SerializeFMUstate"); }
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s)
-{ (void)c; (void)b; (void)n; (void)s; return fmi2Error; }
+{ (void)b; (void)n; (void)s; return unsupported(c, "fmi2DeSerializeFMUstate"); }
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz,
                                         const fmi2Real dv[], fmi2Real dz[])
-{ (void)c; (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz; return fmi2Error; }
+{
+    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[])
-{ (void)c; (void)vr; (void)nvr; (void)order; (void)value; return fmi2Error; }
+{
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives");
+}
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[])
-{ (void)c; (void)vr; (void)nvr; (void)order; (void)value; return fmi2Error; }
+{
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives");
+}
 
+/* no asynchronous steps: there is no status to report */
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 { (void)c; (void)s; (void)value; return fmi2Discard; }
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
@@ -278,16 +381,21 @@ fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2Stri
 { (void)c; (void)s; (void)value; return fmi2Discard; }
 
 /* Model-exchange functions: this is a co-simulation FMU */
-fmi2Status fmi2EnterEventMode(fmi2Component c) { (void)c; return fmi2Error; }
-fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *e) { (void)c; (void)e; return fmi2Error; }
-fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { (void)c; return fmi2Error; }
+fmi2Status fmi2EnterEventMode(fmi2Component c) { return unsupported(c, "fmi2EnterEventMode"); }
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *e)
+{ (void)e; return unsupported(c, "fmi2NewDiscreteStates"); }
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c)
+{ return unsupported(c, "fmi2EnterContinuousTimeMode"); }
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean n, fmi2Boolean *e, fmi2Boolean *t)
-{ (void)c; (void)n; (void)e; (void)t; return fmi2Error; }
-fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) { (void)c; (void)t; return fmi2Error; }
+{ (void)n; (void)e; (void)t; return unsupported(c, "fmi2CompletedIntegratorStep"); }
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) { (void)t; return unsupported(c, "fmi2SetTime"); }
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n)
-{ (void)c; (void)x; (void)n; return fmi2Error; }
-fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real d[], size_t n) { (void)c; (void)d; (void)n; return fmi2Error; }
-fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real e[], size_t n) { (void)c; (void)e; (void)n; return fmi2Error; }
-fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) { (void)c; (void)x; (void)n; return fmi2Error; }
+{ (void)x; (void)n; return unsupported(c, "fmi2SetContinuousStates"); }
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real d[], size_t n)
+{ (void)d; (void)n; return unsupported(c, "fmi2GetDerivatives"); }
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real e[], size_t n)
+{ (void)e; (void)n; return unsupported(c, "fmi2GetEventIndicators"); }
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n)
+{ (void)x; (void)n; return unsupported(c, "fmi2GetContinuousStates"); }
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t n)
-{ (void)c; (void)x; (void)n; return fmi2Error; }
+{ (void)x; (void)n; return unsupported(c, "fmi2GetNominalsOfContinuousStates"); }

@@ -68,6 +68,12 @@ typedef double rd_real;
 /** Largest number of velocity regions of a schedule (new SH alpha, new DV beta). */
 #define RD_MAX_REGIONS 8
 
+/** The `ready` member of an instance after a successful init (0 before it, or after a
+ *  failed one). A step or reset of an instance that is not ready does nothing and the
+ *  step returns RD_ERR_NOT_INITIALISED: a stack instance that was never initialised is
+ *  caught unless its garbage happens to hold this value. */
+#define RD_READY 0x52444459u
+
 /** Status codes of init and step. */
 typedef enum {
     RD_OK = 0,                /**< success */
@@ -81,7 +87,8 @@ typedef enum {
     RD_ERR_REGIONS = 6,       /**< a schedule's region count is not in 1..RD_MAX_REGIONS */
     RD_ERR_THRESHOLDS = 7,    /**< a schedule's thresholds are not strictly increasing */
     RD_ERR_WEIGHT = 8,        /**< the hybrid weight is outside [0, 1] */
-    RD_ERR_UNKNOWN_LAW = 9    /**< rd_controller_init: no law with this id */
+    RD_ERR_UNKNOWN_LAW = 9,   /**< rd_controller_init: no law with this id */
+    RD_ERR_NOT_INITIALISED = 10 /**< step on an instance whose init never succeeded */
 } rd_status;
 
 /** Short text of a status code (a static string; never NULL). */
@@ -105,7 +112,7 @@ typedef struct {
 /* ---- passive (law id 0): c = cs. Shiao & Huynh (2024) Table 1. Not limited to
  *      [cmin, cmax] (the passive damper is not the MR damper). ---------------------------- */
 typedef struct { rd_real cs; } rd_passive_params;  /**< cs >= 0 [N s/m] */
-typedef struct { rd_real cs; rd_real c_last; } rd_passive;
+typedef struct { rd_real cs; rd_real c_last; unsigned ready; } rd_passive;
 int rd_passive_init(rd_passive *inst, const rd_passive_params *p);
 void rd_passive_reset(rd_passive *inst);
 int rd_passive_step(rd_passive *inst, const rd_measurement *m, rd_real *c_out);
@@ -113,7 +120,7 @@ int rd_passive_step(rd_passive *inst, const rd_measurement *m, rd_real *c_out);
 /* ---- sh (id 1), skyhook: c = clip(csky y1'/vr) if y1' vr >= 0 and vr != 0, else cmin.
  *      Karnopp et al. (1974); Shiao & Huynh (2024) Eq. 4. ------------------------------- */
 typedef struct { rd_real cmin, cmax, csky; } rd_sh_params;  /**< csky >= 0 */
-typedef struct { rd_real cmin, cmax, csky; rd_real c_last; } rd_sh;
+typedef struct { rd_real cmin, cmax, csky; rd_real c_last; unsigned ready; } rd_sh;
 int rd_sh_init(rd_sh *inst, const rd_sh_params *p);
 void rd_sh_reset(rd_sh *inst);
 int rd_sh_step(rd_sh *inst, const rd_measurement *m, rd_real *c_out);
@@ -121,7 +128,7 @@ int rd_sh_step(rd_sh *inst, const rd_measurement *m, rd_real *c_out);
 /* ---- dv (id 2), displacement-velocity: c = clip(-ks d/vr) if d vr < 0, else cmin.
  *      Shiao & Huynh (2024) Eq. 5. --------------------------------------------------------- */
 typedef struct { rd_real cmin, cmax, ks; } rd_dv_params;  /**< ks > 0 [N/m] */
-typedef struct { rd_real cmin, cmax, ks; rd_real c_last; } rd_dv;
+typedef struct { rd_real cmin, cmax, ks; rd_real c_last; unsigned ready; } rd_dv;
 int rd_dv_init(rd_dv *inst, const rd_dv_params *p);
 void rd_dv_reset(rd_dv *inst);
 int rd_dv_step(rd_dv *inst, const rd_measurement *m, rd_real *c_out);
@@ -133,6 +140,7 @@ typedef struct {
     rd_real cmin, cmax, csky, ks, w2;  /* w2 = (2 pi fc)^2 [rad^2/s^2] */
     rd_real c_last, a_held;            /* selector state: the last step's output and y1'' */
     int selected;                      /* 1: the last step used SH, 0: DV */
+    unsigned ready;                          /* RD_READY after a successful init */
 } rd_sh_dv;
 int rd_sh_dv_init(rd_sh_dv *inst, const rd_sh_dv_params *p);
 void rd_sh_dv_reset(rd_sh_dv *inst);
@@ -146,6 +154,7 @@ typedef struct {
     rd_real gain[RD_MAX_REGIONS];           /* alpha[i] csky, padded with the last one */
     rd_real threshold[RD_MAX_REGIONS - 1];  /* padded with +inf */
     rd_real c_last;
+    unsigned ready;                          /* RD_READY after a successful init */
 } rd_new_sh;
 int rd_new_sh_init(rd_new_sh *inst, const rd_new_sh_params *p);
 void rd_new_sh_reset(rd_new_sh *inst);
@@ -159,6 +168,7 @@ typedef struct {
     rd_real gain[RD_MAX_REGIONS];           /* beta[i] ks, padded with the last one */
     rd_real threshold[RD_MAX_REGIONS - 1];  /* padded with +inf */
     rd_real c_last;
+    unsigned ready;                          /* RD_READY after a successful init */
 } rd_new_dv;
 int rd_new_dv_init(rd_new_dv *inst, const rd_new_dv_params *p);
 void rd_new_dv_reset(rd_new_dv *inst);
@@ -177,6 +187,7 @@ typedef struct {
     rd_real gain_dv[RD_MAX_REGIONS], threshold_dv[RD_MAX_REGIONS - 1];
     rd_real c_last, a_held;                  /* selector state */
     int selected;                            /* 1: new SH, 0: new DV */
+    unsigned ready;                          /* RD_READY after a successful init */
 } rd_new_sh_dv;
 int rd_new_sh_dv_init(rd_new_sh_dv *inst, const rd_new_sh_dv_params *p);
 void rd_new_sh_dv_reset(rd_new_sh_dv *inst);
@@ -185,7 +196,7 @@ int rd_new_sh_dv_step(rd_new_sh_dv *inst, const rd_measurement *m, rd_real *c_ou
 /* ---- gh (id 7), groundhook: with y2' = y1' - vr, c = clip(-cgnd y2'/vr) if -y2' vr >= 0
  *      and vr != 0, else cmin. Valasek et al. (1997). ------------------------------------ */
 typedef struct { rd_real cmin, cmax, cgnd; } rd_gh_params;  /**< cgnd >= 0 */
-typedef struct { rd_real cmin, cmax, cgnd; rd_real c_last; } rd_gh;
+typedef struct { rd_real cmin, cmax, cgnd; rd_real c_last; unsigned ready; } rd_gh;
 int rd_gh_init(rd_gh *inst, const rd_gh_params *p);
 void rd_gh_reset(rd_gh *inst);
 int rd_gh_step(rd_gh *inst, const rd_measurement *m, rd_real *c_out);
@@ -194,7 +205,7 @@ int rd_gh_step(rd_gh *inst, const rd_measurement *m, rd_real *c_out);
  *      s_gnd = -y2' if -y2' vr >= 0 else 0, F = csky (w s_sky + (1 - w) s_gnd),
  *      c = clip(F/vr), vr = 0 gives cmin. Goncalves & Ahmadian (2003). --------------------- */
 typedef struct { rd_real cmin, cmax, csky, hybrid_weight; } rd_sh_gh_params;  /**< w in [0,1] */
-typedef struct { rd_real cmin, cmax, csky, w; rd_real c_last; } rd_sh_gh;
+typedef struct { rd_real cmin, cmax, csky, w; rd_real c_last; unsigned ready; } rd_sh_gh;
 int rd_sh_gh_init(rd_sh_gh *inst, const rd_sh_gh_params *p);
 void rd_sh_gh_reset(rd_sh_gh *inst);
 int rd_sh_gh_step(rd_sh_gh *inst, const rd_measurement *m, rd_real *c_out);
@@ -202,7 +213,7 @@ int rd_sh_gh_step(rd_sh_gh *inst, const rd_measurement *m, rd_real *c_out);
 /* ---- add (id 9), acceleration-driven damping: c = cmax if y1'' vr > 0, else cmin.
  *      Savaresi, Silani & Bittanti (2005). ------------------------------------------------ */
 typedef struct { rd_real cmin, cmax; } rd_add_params;
-typedef struct { rd_real cmin, cmax; rd_real c_last; } rd_add;
+typedef struct { rd_real cmin, cmax; rd_real c_last; unsigned ready; } rd_add;
 int rd_add_init(rd_add *inst, const rd_add_params *p);
 void rd_add_reset(rd_add *inst);
 int rd_add_step(rd_add *inst, const rd_measurement *m, rd_real *c_out);
@@ -215,6 +226,7 @@ typedef struct {
     rd_real cmin, cmax, w2;   /* w2 = (2 pi fsa)^2 */
     rd_real c_last, a_held;   /* selector state */
     int selected;             /* 1: SH on-off, 0: ADD on-off */
+    unsigned ready;                          /* RD_READY after a successful init */
 } rd_sh_add;
 int rd_sh_add_init(rd_sh_add *inst, const rd_sh_add_params *p);
 void rd_sh_add_reset(rd_sh_add *inst);
@@ -241,6 +253,7 @@ enum {
 
 typedef struct {
     int law;
+    unsigned ready;  /* RD_READY after a successful rd_controller_init */
     union {
         rd_passive passive; rd_sh sh; rd_dv dv; rd_sh_dv sh_dv; rd_new_sh new_sh;
         rd_new_dv new_dv; rd_new_sh_dv new_sh_dv; rd_gh gh; rd_sh_gh sh_gh; rd_add add;

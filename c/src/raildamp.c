@@ -25,6 +25,7 @@ const char *rd_status_text(int status)
     case RD_ERR_THRESHOLDS: return "a schedule's thresholds are not strictly increasing";
     case RD_ERR_WEIGHT: return "the hybrid weight lies outside [0, 1]";
     case RD_ERR_UNKNOWN_LAW: return "unknown law id";
+    case RD_ERR_NOT_INITIALISED: return "the instance was never initialised (or its init failed)";
     default: return "unknown status";
     }
 }
@@ -119,9 +120,14 @@ static rd_real dv_gain(rd_real stiffness, rd_real d, rd_real vr, rd_real cmin, r
 }
 
 #define RD_CHECK(expr) do { int s_ = (expr); if (s_ != RD_OK) return s_; } while (0)
-#define RD_CHECK_ARGS(inst, p) do { if ((inst) == NULL || (p) == NULL) return RD_ERR_NULL; } while (0)
+/* init: an instance is not ready until its parameters have passed every check */
+#define RD_CHECK_ARGS(inst, p) \
+    do { if ((inst) == NULL || (p) == NULL) return RD_ERR_NULL; (inst)->ready = 0u; } while (0)
 #define RD_CHECK_STEP(inst, m, c) \
-    do { if ((inst) == NULL || (m) == NULL || (c) == NULL) return RD_ERR_NULL; } while (0)
+    do { \
+        if ((inst) == NULL || (m) == NULL || (c) == NULL) return RD_ERR_NULL; \
+        if ((inst)->ready != RD_READY) return RD_ERR_NOT_INITIALISED; \
+    } while (0)
 
 /* ---- passive ------------------------------------------------------------------------------ */
 int rd_passive_init(rd_passive *inst, const rd_passive_params *p)
@@ -129,10 +135,14 @@ int rd_passive_init(rd_passive *inst, const rd_passive_params *p)
     RD_CHECK_ARGS(inst, p);
     RD_CHECK(check_non_negative(p->cs));
     inst->cs = p->cs;
+    inst->ready = RD_READY;
     rd_passive_reset(inst);
     return RD_OK;
 }
-void rd_passive_reset(rd_passive *inst) { if (inst) inst->c_last = inst->cs; }
+void rd_passive_reset(rd_passive *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cs;
+}
 int rd_passive_step(rd_passive *inst, const rd_measurement *m, rd_real *c_out)
 {
     RD_CHECK_STEP(inst, m, c_out);
@@ -147,10 +157,14 @@ int rd_sh_init(rd_sh *inst, const rd_sh_params *p)
     RD_CHECK(check_limits(p->cmin, p->cmax));
     RD_CHECK(check_non_negative(p->csky));
     inst->cmin = p->cmin; inst->cmax = p->cmax; inst->csky = p->csky;
+    inst->ready = RD_READY;
     rd_sh_reset(inst);
     return RD_OK;
 }
-void rd_sh_reset(rd_sh *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_sh_reset(rd_sh *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_sh_step(rd_sh *inst, const rd_measurement *m, rd_real *c_out)
 {
     RD_CHECK_STEP(inst, m, c_out);
@@ -166,10 +180,14 @@ int rd_dv_init(rd_dv *inst, const rd_dv_params *p)
     RD_CHECK(check_limits(p->cmin, p->cmax));
     RD_CHECK(check_positive(p->ks));
     inst->cmin = p->cmin; inst->cmax = p->cmax; inst->ks = p->ks;
+    inst->ready = RD_READY;
     rd_dv_reset(inst);
     return RD_OK;
 }
-void rd_dv_reset(rd_dv *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_dv_reset(rd_dv *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_dv_step(rd_dv *inst, const rd_measurement *m, rd_real *c_out)
 {
     RD_CHECK_STEP(inst, m, c_out);
@@ -188,12 +206,13 @@ int rd_sh_dv_init(rd_sh_dv *inst, const rd_sh_dv_params *p)
     RD_CHECK(check_positive(p->fc_hz));
     inst->cmin = p->cmin; inst->cmax = p->cmax; inst->csky = p->csky; inst->ks = p->ks;
     inst->w2 = selector_w2(p->fc_hz);
+    inst->ready = RD_READY;
     rd_sh_dv_reset(inst);
     return RD_OK;
 }
 void rd_sh_dv_reset(rd_sh_dv *inst)
 {
-    if (inst) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
+    if (inst && inst->ready == RD_READY) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
 }
 int rd_sh_dv_step(rd_sh_dv *inst, const rd_measurement *m, rd_real *c_out)
 {
@@ -221,10 +240,14 @@ int rd_new_sh_init(rd_new_sh *inst, const rd_new_sh_params *p)
     RD_CHECK(check_non_negative(p->csky));
     RD_CHECK(pack_schedule(&p->alpha, p->csky, inst->gain, inst->threshold));
     inst->cmin = p->cmin; inst->cmax = p->cmax;
+    inst->ready = RD_READY;
     rd_new_sh_reset(inst);
     return RD_OK;
 }
-void rd_new_sh_reset(rd_new_sh *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_new_sh_reset(rd_new_sh *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_new_sh_step(rd_new_sh *inst, const rd_measurement *m, rd_real *c_out)
 {
     rd_real v;
@@ -243,10 +266,14 @@ int rd_new_dv_init(rd_new_dv *inst, const rd_new_dv_params *p)
     RD_CHECK(check_positive(p->ks));
     RD_CHECK(pack_schedule(&p->beta, p->ks, inst->gain, inst->threshold));
     inst->cmin = p->cmin; inst->cmax = p->cmax;
+    inst->ready = RD_READY;
     rd_new_dv_reset(inst);
     return RD_OK;
 }
-void rd_new_dv_reset(rd_new_dv *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_new_dv_reset(rd_new_dv *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_new_dv_step(rd_new_dv *inst, const rd_measurement *m, rd_real *c_out)
 {
     RD_CHECK_STEP(inst, m, c_out);
@@ -268,12 +295,13 @@ int rd_new_sh_dv_init(rd_new_sh_dv *inst, const rd_new_sh_dv_params *p)
     RD_CHECK(pack_schedule(&p->beta, p->ks, inst->gain_dv, inst->threshold_dv));
     inst->cmin = p->cmin; inst->cmax = p->cmax;
     inst->w2 = selector_w2(p->fcn_hz);
+    inst->ready = RD_READY;
     rd_new_sh_dv_reset(inst);
     return RD_OK;
 }
 void rd_new_sh_dv_reset(rd_new_sh_dv *inst)
 {
-    if (inst) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
+    if (inst && inst->ready == RD_READY) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
 }
 int rd_new_sh_dv_step(rd_new_sh_dv *inst, const rd_measurement *m, rd_real *c_out)
 {
@@ -300,10 +328,14 @@ int rd_gh_init(rd_gh *inst, const rd_gh_params *p)
     RD_CHECK(check_limits(p->cmin, p->cmax));
     RD_CHECK(check_non_negative(p->cgnd));
     inst->cmin = p->cmin; inst->cmax = p->cmax; inst->cgnd = p->cgnd;
+    inst->ready = RD_READY;
     rd_gh_reset(inst);
     return RD_OK;
 }
-void rd_gh_reset(rd_gh *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_gh_reset(rd_gh *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_gh_step(rd_gh *inst, const rd_measurement *m, rd_real *c_out)
 {
     rd_real vr, v_bogie;
@@ -325,10 +357,14 @@ int rd_sh_gh_init(rd_sh_gh *inst, const rd_sh_gh_params *p)
     RD_CHECK(check_finite(p->hybrid_weight));
     if (!(p->hybrid_weight >= 0 && p->hybrid_weight <= 1)) return RD_ERR_WEIGHT;
     inst->cmin = p->cmin; inst->cmax = p->cmax; inst->csky = p->csky; inst->w = p->hybrid_weight;
+    inst->ready = RD_READY;
     rd_sh_gh_reset(inst);
     return RD_OK;
 }
-void rd_sh_gh_reset(rd_sh_gh *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_sh_gh_reset(rd_sh_gh *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_sh_gh_step(rd_sh_gh *inst, const rd_measurement *m, rd_real *c_out)
 {
     rd_real vr, v, v_bogie, sigma_sky, sigma_gnd, force, w;
@@ -350,10 +386,14 @@ int rd_add_init(rd_add *inst, const rd_add_params *p)
     RD_CHECK_ARGS(inst, p);
     RD_CHECK(check_limits(p->cmin, p->cmax));
     inst->cmin = p->cmin; inst->cmax = p->cmax;
+    inst->ready = RD_READY;
     rd_add_reset(inst);
     return RD_OK;
 }
-void rd_add_reset(rd_add *inst) { if (inst) inst->c_last = inst->cmin; }
+void rd_add_reset(rd_add *inst)
+{
+    if (inst && inst->ready == RD_READY) inst->c_last = inst->cmin;
+}
 int rd_add_step(rd_add *inst, const rd_measurement *m, rd_real *c_out)
 {
     RD_CHECK_STEP(inst, m, c_out);
@@ -369,12 +409,13 @@ int rd_sh_add_init(rd_sh_add *inst, const rd_sh_add_params *p)
     RD_CHECK(check_positive(p->fsa_hz));
     inst->cmin = p->cmin; inst->cmax = p->cmax;
     inst->w2 = selector_w2(p->fsa_hz);
+    inst->ready = RD_READY;
     rd_sh_add_reset(inst);
     return RD_OK;
 }
 void rd_sh_add_reset(rd_sh_add *inst)
 {
-    if (inst) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
+    if (inst && inst->ready == RD_READY) { inst->c_last = inst->cmin; inst->a_held = 0; inst->selected = 0; }
 }
 int rd_sh_add_step(rd_sh_add *inst, const rd_measurement *m, rd_real *c_out)
 {
@@ -403,13 +444,11 @@ static void unpack_schedule(const double *packed, int n_index, int gains_index,
         s->threshold_m_s[i] = (rd_real)packed[thresholds_index + i];
 }
 
-int rd_controller_init(rd_controller *ctrl, int law_id, const double *packed)
+/* the law's own init from the packed vector (rd_controller_init sets `ready`) */
+static int init_law(rd_controller *ctrl, int law_id, const double *packed)
 {
-    rd_real cmin, cmax;
-    if (ctrl == NULL || packed == NULL) return RD_ERR_NULL;
-    cmin = (rd_real)packed[RD_P_CMIN];
-    cmax = (rd_real)packed[RD_P_CMAX];
-    ctrl->law = law_id;
+    rd_real cmin = (rd_real)packed[RD_P_CMIN];
+    rd_real cmax = (rd_real)packed[RD_P_CMAX];
     switch (law_id) {
     case RD_LAW_PASSIVE: {
         rd_passive_params p;
@@ -478,9 +517,20 @@ int rd_controller_init(rd_controller *ctrl, int law_id, const double *packed)
     }
 }
 
+int rd_controller_init(rd_controller *ctrl, int law_id, const double *packed)
+{
+    int status;
+    if (ctrl == NULL || packed == NULL) return RD_ERR_NULL;
+    ctrl->ready = 0u;
+    ctrl->law = law_id;
+    status = init_law(ctrl, law_id, packed);
+    if (status == RD_OK) ctrl->ready = RD_READY;
+    return status;
+}
+
 void rd_controller_reset(rd_controller *ctrl)
 {
-    if (ctrl == NULL) return;
+    if (ctrl == NULL || ctrl->ready != RD_READY) return;
     switch (ctrl->law) {
     case RD_LAW_PASSIVE: rd_passive_reset(&ctrl->u.passive); break;
     case RD_LAW_SH: rd_sh_reset(&ctrl->u.sh); break;
@@ -500,6 +550,7 @@ void rd_controller_reset(rd_controller *ctrl)
 int rd_controller_step(rd_controller *ctrl, const rd_measurement *m, rd_real *c_out)
 {
     if (ctrl == NULL) return RD_ERR_NULL;
+    if (ctrl->ready != RD_READY) return RD_ERR_NOT_INITIALISED;
     switch (ctrl->law) {
     case RD_LAW_PASSIVE: return rd_passive_step(&ctrl->u.passive, m, c_out);
     case RD_LAW_SH: return rd_sh_step(&ctrl->u.sh, m, c_out);
@@ -518,7 +569,7 @@ int rd_controller_step(rd_controller *ctrl, const rd_measurement *m, rd_real *c_
 
 int rd_controller_selected(const rd_controller *ctrl)
 {
-    if (ctrl == NULL) return -1;
+    if (ctrl == NULL || ctrl->ready != RD_READY) return -1;
     switch (ctrl->law) {
     case RD_LAW_SH_DV: return ctrl->u.sh_dv.selected;
     case RD_LAW_NEW_SH_DV: return ctrl->u.new_sh_dv.selected;

@@ -91,14 +91,31 @@ static int check_statuses(void)
     rd_sh_gh_params gp = {3333.0, 50000.0, 50000.0, 1.5};
     rd_sh_gh ginst;
     rd_controller ctrl;
+    rd_measurement m = {0.001, 0.01, 0.02, 0.1};
+    rd_real c = (rd_real)-7.0;
 #define EXPECT(expr, want) do { int got_ = (expr); if (got_ != (want)) { \
         printf("status check %s: got %d, expected %d\n", #expr, got_, (want)); ++failures; } } while (0)
     EXPECT(rd_sh_init(NULL, &sp), RD_ERR_NULL);
     EXPECT(rd_sh_init(&inst, NULL), RD_ERR_NULL);
     EXPECT(rd_sh_init(&inst, &sp), RD_OK);
     EXPECT(rd_sh_step(&inst, NULL, NULL), RD_ERR_NULL);
+    EXPECT(rd_sh_step(&inst, &m, &c), RD_OK);
     sp.cmin = 60000.0;
     EXPECT(rd_sh_init(&inst, &sp), RD_ERR_LIMITS);
+    /* a failed init leaves the instance unusable: no output is written */
+    c = (rd_real)-7.0;
+    EXPECT(rd_sh_step(&inst, &m, &c), RD_ERR_NOT_INITIALISED);
+    EXPECT(c == (rd_real)-7.0, 1);
+    /* never initialised: zeroed or garbage memory */
+    memset(&inst, 0, sizeof inst);
+    EXPECT(rd_sh_step(&inst, &m, &c), RD_ERR_NOT_INITIALISED);
+    memset(&inst, 0xa5, sizeof inst);
+    EXPECT(rd_sh_step(&inst, &m, &c), RD_ERR_NOT_INITIALISED);
+    rd_sh_reset(&inst);  /* a no-op, not a write through garbage */
+    memset(&ctrl, 0, sizeof ctrl);
+    EXPECT(rd_controller_step(&ctrl, &m, &c), RD_ERR_NOT_INITIALISED);
+    EXPECT(rd_controller_selected(&ctrl), -1);
+    EXPECT(c == (rd_real)-7.0, 1);
     sp.cmin = -1.0;
     EXPECT(rd_sh_init(&inst, &sp), RD_ERR_NEGATIVE);
     sp.cmin = (rd_real)NAN;
@@ -122,10 +139,15 @@ static int check_statuses(void)
     for (i = 0; i < 40; ++i) p[i] = 0.0;
     p[RD_P_CMAX] = 50000.0;
     EXPECT(rd_controller_init(&ctrl, 99, p), RD_ERR_UNKNOWN_LAW);
+    EXPECT(rd_controller_step(&ctrl, &m, &c), RD_ERR_NOT_INITIALISED);
     EXPECT(rd_controller_init(&ctrl, RD_LAW_SH_DV, p), RD_ERR_NOT_POSITIVE);  /* ks = 0 */
     p[RD_P_N_ALPHA] = 2.5;
     EXPECT(rd_controller_init(&ctrl, RD_LAW_NEW_SH, p), RD_ERR_REGIONS);
     EXPECT(rd_controller_init(&ctrl, RD_LAW_ADD, p), RD_OK);
+    EXPECT(rd_controller_step(&ctrl, &m, &c), RD_OK);
+    EXPECT(c == (rd_real)50000.0, 1);  /* add: y1'' vr > 0 gives cmax */
+    EXPECT(rd_controller_init(&ctrl, RD_LAW_SH_DV, p), RD_ERR_NOT_POSITIVE);
+    EXPECT(rd_controller_step(&ctrl, &m, &c), RD_ERR_NOT_INITIALISED);
     EXPECT(rd_controller_step(NULL, NULL, NULL), RD_ERR_NULL);
     printf("status checks %s: %s\n", RD_PRECISION, failures ? "FAIL" : "ok");
     return failures;

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import add_parameter_options, positive_number, resolve_parameters
+from ._common import add_parameter_options, check_output, positive_number, resolve_parameters
 
 HELP = "export a control law as an FMI 2.0 co-simulation FMU (C99, built with $CC)"
 DESCRIPTION = HELP + """.
@@ -15,7 +15,8 @@ The FMU's inputs are the measured signals (relative_displacement [m], relative_v
 binary for this host (linux64) and the C sources (sources/) to build it elsewhere. A mixed
 law without --fc/--fcn gets its selector frequency by raildamp's one policy (the crossover
 of its component laws, cached for the paper's parameters), stated on stderr. The compiler
-is $CC (default cc)."""
+is $CC (default cc). The C library has the built-in single-damper laws (`raildamp laws`); a
+vector law such as modal-sh is refused. The folder of --out must exist."""
 
 
 def add_parser(subparsers) -> None:
@@ -32,11 +33,11 @@ def add_parser(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from ..control import get_law
-    from ..export import export_fmu
+    from ..export import c_library_law, export_fmu
     from ..studies.selector import describe_selectors, resolve_selector_frequencies
 
-    law = get_law(args.law)
+    law = c_library_law(args.law)  # before any work: a law the C library lacks is refused
+    check_output(args.out, suffixes=(".fmu",))
     params, records = resolve_selector_frequencies([law], resolve_parameters(args))
     out = export_fmu(law, params, args.out, period_s=args.period_s)
     for line in describe_selectors(records):

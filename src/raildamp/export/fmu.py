@@ -5,9 +5,11 @@ sources to build it elsewhere."""
 from __future__ import annotations
 
 import math
+import os
 import platform
 import sys
 import tempfile
+import time
 import uuid
 import xml.etree.ElementTree as ET
 import zipfile
@@ -71,13 +73,26 @@ def _config_header(law: ControlLaw, vector: np.ndarray, period_s: float, guid: s
             f"#define RD_FMU_EXPOSED_SLOTS {{{', '.join(str(s) for s in slots)}}}\n")
 
 
+def _generation_time() -> str:
+    """When the FMU is written, ISO 8601 in UTC; ``$SOURCE_DATE_EPOCH`` (reproducible
+    builds) fixes it."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    try:
+        seconds = float(epoch) if epoch else time.time()
+    except ValueError:
+        raise ParameterError(f"SOURCE_DATE_EPOCH must be seconds since 1970, got {epoch!r}") \
+            from None
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(seconds))
+
+
 def _model_description(law: ControlLaw, vector: np.ndarray, period_s: float, guid: str,
                        source_files: list[str]) -> bytes:
     ident = model_identifier(law)
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": ident, "guid": guid,
         "description": f"raildamp control law {law.name} ({law.label}): {law.equation}",
-        "generationTool": f"raildamp {__version__}", "variableNamingConvention": "flat",
+        "generationTool": f"raildamp {__version__}",
+        "generationDateAndTime": _generation_time(), "variableNamingConvention": "flat",
         "numberOfEventIndicators": "0"})
     cs = ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": ident, "canHandleVariableCommunicationStepSize": "true",

@@ -13,11 +13,30 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..control import _layout as L
-from ..control import get_law, pack_parameters
+from ..control import get_law, list_laws, pack_parameters
 from ..control.base import ControlLaw, selector_frequency_hz
+from ..errors import ParameterError
 from ..parameters import ParameterSet
 
-__all__ = ["controller_vector", "fmu_parameters", "FmuParameter"]
+__all__ = ["controller_vector", "fmu_parameters", "FmuParameter", "c_library_law"]
+
+
+def c_library_law(law: ControlLaw | str) -> ControlLaw:
+    """``law`` if the C library has it: the built-in single-damper laws (``raildamp laws``,
+    ids ``RD_LAW_*`` of ``raildamp.h``). A vector law (``modal-sh``) or a user's law has no C
+    implementation and is refused.
+
+    Raises
+    ------
+    ParameterError
+        If the C library lacks the law.
+    """
+    law = get_law(law)
+    builtin = {l.name: l for l in list_laws()}
+    if builtin.get(law.name) is not law:
+        raise ParameterError(f"law {law.name!r} has no C implementation; the C library and "
+                             f"its FMU have {', '.join(builtin)}")
+    return law
 
 
 def controller_vector(law: ControlLaw | str, params: ParameterSet) -> np.ndarray:
@@ -38,10 +57,11 @@ def controller_vector(law: ControlLaw | str, params: ParameterSet) -> np.ndarray
     Raises
     ------
     ParameterError
-        As :func:`~raildamp.control.pack_parameters` (a mixed law without its selector
+        If the C library lacks the law (:func:`c_library_law`), or as
+        :func:`~raildamp.control.pack_parameters` (a mixed law without its selector
         frequency).
     """
-    law = get_law(law)
+    law = c_library_law(law)
     vector = pack_parameters(law, params)
     f_hz = selector_frequency_hz(law, params)
     vector[L.P_OMEGA_SEL] = 0.0 if f_hz is None else f_hz
