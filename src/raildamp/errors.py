@@ -13,6 +13,7 @@ __all__ = [
     "RaildampError",
     "ParameterError",
     "ConfigError",
+    "ModelError",
     "UnknownNameError",
     "SimulationError",
     "StepSizeError",
@@ -33,6 +34,12 @@ class ParameterError(RaildampError, ValueError):
 
 class ConfigError(RaildampError, ValueError):
     """A configuration file or option is malformed (unknown key, wrong type, bad TOML)."""
+
+
+class ModelError(ConfigError):
+    """A model (a user's model file) declares or computes something unusable: a matrix of
+    the wrong shape, a singular mass matrix, a non-finite number, a function that raises.
+    The message names the model and the part."""
 
 
 class UnknownNameError(RaildampError, KeyError):
@@ -97,7 +104,9 @@ def did_you_mean(name: str, choices, *, what: str = "name") -> UnknownNameError:
         The exception to raise (not raised here).
     """
     choices = list(choices)
-    close = difflib.get_close_matches(str(name), choices, n=3, cutoff=0.5)
+    # a difference of case only (``A`` for ``a``) is the closest of all
+    same = [c for c in choices if str(c).lower() == str(name).lower()]
+    close = same or difflib.get_close_matches(str(name), choices, n=3, cutoff=0.5)
     hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
     return UnknownNameError(
         f"unknown {what} {name!r}{hint} (known: {', '.join(choices)})"

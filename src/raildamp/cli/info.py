@@ -35,6 +35,10 @@ def run(args: argparse.Namespace) -> int:
     if not model.speed_dependent and speed is not None:
         raise ConfigError(f"model {model.name!r} does not depend on the speed: drop "
                           "--speed-kmh")
+    # every linearisation first: an unusable model is one error line, before any output
+    at = "" if speed is None else f" at {args.speed_kmh:g} km/h"
+    settings = (("passive", model.passive_damping(params)), ("cmin", d.cmin), ("cmax", d.cmax))
+    linear = [model.linearise(params, c, speed_m_s=speed) for _, c in settings]
     if model.name == "quarter-lateral":
         _quarter_header(__version__, params, QuarterLateralModel(v))
     else:
@@ -43,16 +47,39 @@ def run(args: argparse.Namespace) -> int:
         if model.speed_dependent:
             fv = params.full_vehicle
             print(f"full vehicle: set {fv.name or '(given)'!r} ({fv.source})")
-    at = "" if speed is None else f" at {args.speed_kmh:g} km/h"
-    for label, c in (("passive", model.passive_damping(params)), ("cmin", d.cmin),
-                     ("cmax", d.cmax)):
+    for (label, c), lin in zip(settings, linear):
         print(f"damped modes with every damper at c = {label} = {c:g} N·s/m{at} "
               "(linearisation):")
-        lin = model.linearise(params, c, speed_m_s=speed)
-        for i, m in enumerate(lin.modes(mass_weighted=model.speed_dependent), 1):
-            print(f"  mode {i}: {m.frequency_hz:8.4f} Hz damped, {m.undamped_frequency_hz:8.4f} "
-                  f"Hz undamped, ζ = {m.damping_ratio:.4f}, dominant {m.dominant}")
+        modes = lin.modes(mass_weighted=model.speed_dependent)
+        for i, m in enumerate(modes, 1):
+            print(f"  mode {i}: {describe_mode(m)}, shape {shape_text(m, lin.coordinates)}")
+        unstable = [i for i, m in enumerate(modes, 1) if not m.stable]
+        if unstable:
+            print(f"  UNSTABLE at c = {label}: mode{'s' if len(unstable) > 1 else ''} "
+                  f"{', '.join(map(str, unstable))} grow{'' if len(unstable) > 1 else 's'} "
+                  "(an eigenvalue with a positive real part)")
     return 0
+
+
+def describe_mode(m) -> str:
+    """A mode as one phrase: an oscillatory one by its frequencies and ζ, a real eigenvalue
+    as what it is (overdamped, or divergent)."""
+    if m.kind in ("overdamped", "divergent"):
+        what = "divergent: UNSTABLE" if m.kind == "divergent" else "overdamped"
+        return (f"non-oscillatory, real eigenvalue {m.eigenvalue_real_1_s:+.4g} 1/s ({what}), "
+                f"dominant {m.dominant}")
+    tag = " (negative damping: UNSTABLE)" if m.kind == "unstable" else ""
+    return (f"{m.frequency_hz:8.4f} Hz damped, {m.undamped_frequency_hz:8.4f} Hz undamped, "
+            f"ζ = {m.damping_ratio:.4f}{tag}, dominant {m.dominant}")
+
+
+def shape_text(m, coordinates, *, count: int = 3) -> str:
+    """The mode shape's largest components (at least 5 % of the dominant one), so that two
+    modes with one dominant coordinate can be told apart."""
+    order = sorted(range(len(m.shape)), key=lambda i: -abs(m.shape[i]))
+    parts = [f"{coordinates[i]} {m.shape[i]:+.3f}" for i in order[:count]
+             if abs(m.shape[i]) >= 0.05 or i == order[0]]
+    return ", ".join(parts)
 
 
 def _quarter_header(version, params, model) -> None:

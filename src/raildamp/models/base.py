@@ -49,6 +49,7 @@ import numpy as np
 
 from .._jit import is_compiled
 from ..errors import ConfigError, ParameterError, did_you_mean
+from .checks import check_model_numbers
 
 __all__ = ["Signal", "TrackInput", "DamperSite", "Mode", "LinearModel", "VehicleModel",
            "register_model", "get_model", "list_models", "load_model_file", "DEFAULT_MODEL"]
@@ -138,6 +139,11 @@ class Mode:
         Mode shape over the model's coordinates (real parts, largest component 1).
     dominant : str
         The coordinate with the largest component.
+    kind : str
+        ``"oscillatory"`` (a complex pair, ``ζ ≥ 0``), ``"unstable"`` (a complex pair with a
+        positive real part, ``ζ < 0``), ``"overdamped"`` (a negative real eigenvalue:
+        frequency 0, ``ζ = 1``) or ``"divergent"`` (a positive real eigenvalue: frequency 0,
+        ``ζ = −1``).
     """
 
     frequency_hz: float
@@ -145,6 +151,17 @@ class Mode:
     damping_ratio: float
     shape: tuple[float, ...]  #: coordinate amplitudes (real parts), max-normalised
     dominant: str = ""  #: the coordinate with the largest amplitude
+    kind: str = "oscillatory"
+
+    @property
+    def stable(self) -> bool:
+        """Whether the mode decays (its eigenvalue's real part is negative)."""
+        return self.kind in ("oscillatory", "overdamped") and self.damping_ratio > 0.0
+
+    @property
+    def eigenvalue_real_1_s(self) -> float:
+        """The eigenvalue's real part ``−ζ·ωn`` [1/s] (positive: the mode grows)."""
+        return -self.damping_ratio * 2.0 * math.pi * self.undamped_frequency_hz
 
 
 @dataclass(frozen=True)
@@ -200,8 +217,9 @@ class LinearModel:
         return float(np.max(np.abs(self.eigenvalues())))
 
     def modes(self, *, mass_weighted: bool = False) -> list[Mode]:
-        """Oscillatory modes (complex pairs), lowest undamped frequency first; a real
-        eigenvalue (an overdamped mode) is listed with frequency 0 and ``ζ = 1``.
+        """The modes, lowest undamped frequency first: each complex pair once (``ζ < 0``:
+        kind ``"unstable"``), and each real eigenvalue with frequency 0, ``ζ = 1``
+        (``"overdamped"``, negative) or ``ζ = −1`` (``"divergent"``, positive).
 
         ``mass_weighted``: the dominant coordinate is the one with the largest
         ``sqrt(M_ii)·|φ_i|`` (metres and radians compared as kinetic energy does), else
@@ -217,9 +235,14 @@ class LinearModel:
             shape = vec[:n, i]
             k = int(np.argmax(np.abs(shape) * weight))
             shape = shape / shape[k]
-            zeta = float(-lam[i].real / wn) if lam[i].imag > 0 else 1.0
+            if lam[i].imag > 0:
+                zeta = float(-lam[i].real / wn)
+                kind = "unstable" if lam[i].real > 0 else "oscillatory"
+            else:
+                zeta = -1.0 if lam[i].real > 0 else 1.0
+                kind = "divergent" if lam[i].real > 0 else "overdamped"
             out.append(Mode(float(lam[i].imag / (2 * math.pi)), float(wn / (2 * math.pi)), zeta,
-                            tuple(float(s.real) for s in shape), self.coordinates[k]))
+                            tuple(float(s.real) for s in shape), self.coordinates[k], kind))
         return sorted(out, key=lambda m: m.undamped_frequency_hz)
 
     def frequency_response(self, frequency_hz) -> np.ndarray:
@@ -415,6 +438,7 @@ class VehicleModel:
     def linearise(self, params, damping, *, speed_m_s: float | None = None) -> LinearModel:
         """The linear model with every damper at ``damping`` [N·s/m] (a number, or one per
         damper), its inputs delayed as at ``speed_m_s``."""
+        check_model_numbers(self, params, speed_m_s=self.require_speed(speed_m_s))
         base = self.linear_parts_at_speed(params, self.require_speed(speed_m_s))
         r, _ = self.damper_geometry(params)
         c = np.broadcast_to(np.asarray(damping, dtype=float), (r.shape[0],))
@@ -488,13 +512,24 @@ def register_model(model: VehicleModel, *, replace: bool = False) -> VehicleMode
     Raises
     ------
     ConfigError
-        An invalid model, or its name taken (without ``replace``).
+        An invalid model, its name taken (without ``replace``), or the name of a built-in
+        model (never replaced).
     """
-    model.validate()
-    if model.name in _MODELS and not replace and _MODELS[model.name] is not model:
-        raise ConfigError(f"a model named {model.name!r} is already registered")
+    _check_registrable(model, replace=replace)
     _MODELS[model.name] = model
     return model
+
+
+def _check_registrable(model: VehicleModel, *, replace: bool) -> None:
+    model.validate()
+    known = _MODELS.get(model.name)
+    if known is None or known is model:
+        return
+    if getattr(known, "builtin", False):
+        raise ConfigError(f"a model named {model.name!r} is built in: a new model needs "
+                          "another name")
+    if not replace:
+        raise ConfigError(f"a model named {model.name!r} is already registered")
 
 
 def _ensure_builtin() -> None:
@@ -561,6 +596,9 @@ def load_model_file(path) -> list[VehicleModel]:
         A missing file, one that fails to import, or one without a model.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"model file {str(path)!r} is a folder: give the Python file that "
+                          "defines the model")
     if not path.is_file():
         raise ConfigError(f"model file {str(path)!r} does not exist")
     # a name fixed by the path: cached kernels that use the file's functions find it again
@@ -577,13 +615,27 @@ def load_model_file(path) -> list[VehicleModel]:
     sys.modules[name] = module
     try:
         spec.loader.exec_module(module)
+    except SystemExit as exc:  # the file's own exit must not end the command silently
+        del sys.modules[name]
+        raise ConfigError(f"model file {str(path)!r} called sys.exit({exc.code!r}) while "
+                          "it was imported") from None
     except Exception as exc:  # a user file: any failure becomes one clear line
+        del sys.modules[name]
+        first = (str(exc).strip().splitlines() or [""])[0]
         raise ConfigError(f"model file {str(path)!r} failed to import: "
-                          f"{type(exc).__name__}: {exc}") from None
+                          f"{type(exc).__name__}: {first}") from None
     found = [v for v in vars(module).values() if isinstance(v, VehicleModel)]
     if not found:
+        del sys.modules[name]
         raise ConfigError(f"model file {str(path)!r} defines no VehicleModel instance "
                           "(e.g. MODEL = MyModel())")
+    _ensure_builtin()
+    try:
+        for model in found:  # all of them, before any is registered
+            _check_registrable(model, replace=True)
+    except ConfigError as exc:
+        del sys.modules[name]
+        raise ConfigError(f"model file {str(path)!r}: {exc}") from None
     for model in found:
         register_model(model, replace=True)
     return found

@@ -603,7 +603,10 @@ def _part_key(part, funcs) -> str | None:
     keys = [source_key(f) for f in funcs if f is not None]
     if any(k is None for k in keys):
         return None
-    names = [getattr(f, "py_func", f).__qualname__ for f in funcs if f is not None]
+    # the module too: one source imported from two paths is two modules, and a cached
+    # kernel refers to its functions by module
+    names = [f"{getattr(f, 'py_func', f).__module__}.{getattr(f, 'py_func', f).__qualname__}"
+             for f in funcs if f is not None]
     return "".join(k for k in keys if k is not None) + ",".join(names) + getattr(part, "name", "")
 
 
