@@ -184,8 +184,12 @@ def test_crossover_on_a_speed_dependent_model_needs_the_speed():
 
 
 def test_no_crossover_above_the_critical_speed_is_one_line_naming_the_speed(capsys):
-    code, out, err = _cli(["sweep", "--model", "full-lateral", "--speed-kmh", "350", "--law",
-                           "sh-dv", "--freqs", "1,2", "--duration", "2"], capsys)
+    argv = ["sweep", "--model", "full-lateral", "--speed-kmh", "350", "--law", "sh-dv",
+            "--freqs", "1,2", "--duration", "2"]
+    code, out, err = _cli(argv, capsys)  # a sweep there is refused first
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "'full-lateral' is linearly unstable at 350 km/h" in err
+    code, out, err = _cli(argv + ["--allow-unstable"], capsys)
     assert code == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1

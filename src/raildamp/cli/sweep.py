@@ -65,6 +65,9 @@ def add_parser(subparsers) -> None:
     at = p.add_argument_group("sinusoidal alignment at speed")
     at.add_argument("--speed-kmh", type=positive_number, default=None, metavar="V",
                     help="vehicle speed [km/h]: sweep a sinusoidal alignment run over at V")
+    at.add_argument("--allow-unstable", action="store_true",
+                    help="run at a speed where the linearised vehicle is unstable (above its "
+                         "linear critical speed; refused by default: the response grows)")
     at.add_argument("--wavelengths-m", type=number_list, default=None, metavar="L1,L2,...",
                     help="alignment wavelengths [m] (with --speed-kmh; instead of the "
                          "frequencies)")
@@ -154,7 +157,10 @@ def run(args: argparse.Namespace) -> int:
     at_speed = {}
     if args.speed_kmh is not None:
         at_speed = dict(speed_kmh=args.speed_kmh, wavelength_m=lam,
-                        window_m=(args.wavelength_min, args.wavelength_max))
+                        window_m=(args.wavelength_min, args.wavelength_max),
+                        allow_unstable=args.allow_unstable)
+    elif args.allow_unstable:
+        raise ParameterError("--allow-unstable goes with --speed-kmh")
     t0 = time.perf_counter()
     with progress_bar("sweep") as bar:
         sweep = run_sweep(laws, freqs, params=params, amplitude=args.amplitude,
@@ -170,6 +176,11 @@ def run(args: argparse.Namespace) -> int:
         print(line, file=sys.stderr)
     kernel_s = sweep.result.provenance.get("kernel_time_s", 0.0)
     where = f" at {args.speed_kmh:g} km/h" if args.speed_kmh is not None else ""
+    settings = sweep.result.settings  # what ran, whether it came from options or --params
+    parts = [f"{settings['damper']['name']} damper"] if settings["damper"]["name"] != "ideal" else []
+    if settings["sensors"]["name"] != "perfect":
+        parts.append(f"{settings['sensors']['name']} sensors")
+    where += f" ({', '.join(parts)})" if parts else ""
     print(f"{plural(len(laws), 'law')} × {plural(freqs.size, 'frequency', 'frequencies')} × "
           f"{args.duration:g} s on {sim.get('model', 'quarter-lateral')}{where}: "
           f"{elapsed:.2f} s (engine {kernel_s:.2f} s)", file=sys.stderr)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["BASE_COLUMNS", "SIGNAL_COLUMNS", "DAMPER_COLUMNS", "OutputLayout",
-           "STATUS_OK", "STATUS_DIVERGED"]
+           "STATUS_OK", "STATUS_DIVERGED", "STATUS_NONFINITE", "STATUS_TEXT"]
 
 #: The base columns, in order (``sum_*``: sums of squares over the samples after settling;
 #: ``max_*``: largest ``|value|``; ``n_*``: counts).
@@ -37,6 +37,12 @@ DAMPER_COLUMNS = ("energy", "sum_d_sq", "max_d", "sum_f_sq", "n_cmin", "n_cmax")
 
 STATUS_OK = 0
 STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded the divergence bounds
+#: the state stayed bounded but a metric is NaN/Inf (a sum of squares overflowed: an
+#: input amplitude far beyond physical ones); set after the kernel, by the entry point
+STATUS_NONFINITE = 2
+#: What each status means, for messages and docs.
+STATUS_TEXT = {STATUS_OK: "ok", STATUS_DIVERGED: "diverged",
+               STATUS_NONFINITE: "non-finite metric"}
 
 # the indexes the compiled kernels write (module constants: numba freezes them)
 (OUT_SUM_Y1_SQ, OUT_SUM_V1_SQ, OUT_SUM_A1_SQ, OUT_SUM_AW_SQ, OUT_SUM_YW_SQ, OUT_ENERGY,

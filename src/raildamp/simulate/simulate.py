@@ -12,16 +12,17 @@ import numpy as np
 
 from ..control import ControlLaw, UserLaw, VectorLaw, get_law
 from ..dampers import get_damper
-from ..errors import DivergenceError, ParameterError, StepSizeError
+from ..errors import DivergenceError, ParameterError, RaildampError, SimulationError, StepSizeError
 from ..excitation.base import EXC_SAMPLED, EXC_SINE
 from ..models import QUARTER_LATERAL, get_model
+from ..models.checks import check_model_numbers, exception_summary
 from ..parameters import ParameterSet
 from ..sensors import get_sensors
 from . import _kernel as K
 from .._jit_cache import planned
 from .batch import KernelBatch
-from .columns import OUT_FAIL_STEP, OUT_SUM_A1_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, N_OUT, \
-    STATUS_OK, OutputLayout
+from .columns import OUT_FAIL_STEP, OUT_STATUS, OUT_SUM_A1_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, \
+    N_OUT, STATUS_NONFINITE, STATUS_OK, OutputLayout
 
 if TYPE_CHECKING:
     from .result import SimulationResult
@@ -113,6 +114,7 @@ def check_step_size(params_list: Sequence[ParameterSet], dt: float, max_frequenc
     for p in params_list:
         m = model.for_parameters(p)
         for speed_m_s in speeds:
+            check_model_numbers(m, p, speed_m_s=speed_m_s)  # a user's model: before it runs
             packed = m.pack_at_speed(p, speed_m_s).tobytes()
             key = (packed, p.vehicle, p.damper, p.damper_model)
             if key in seen:
@@ -364,17 +366,23 @@ def simulate(laws, excitation, *, params: ParameterSet | None = None, model=None
         dampers=tuple(d.name for d in model.dampers),
         reference_outputs=tuple(model.reference_outputs),
     )
+    _mark_nonfinite(result, unsummed)
     bad = np.argwhere(result.status != STATUS_OK)
     if bad.size and on_divergence == "raise":
         i, j = bad[0]
         labels = ", ".join(f"{k}={v[j]:g}" for k, v in result.case_labels.items()
                            if np.issubdtype(np.asarray(v).dtype, np.number))
+        where = f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'})"
+        if result.status[i, j] == STATUS_NONFINITE:
+            raise DivergenceError(
+                f"{where} gave a non-finite metric (a sum overflowed; is the input amplitude "
+                f"physical?); {len(bad)} of {n} scenarios failed")
         t_fail = result.raw[i, j, OUT_FAIL_STEP] * dt
         raise DivergenceError(
-            f"scenario {controllers[i].law.name!r} ({labels or f'case {j}'}) diverged "
+            f"{where} diverged "
             f"(NaN/Inf, or |state| above max({K.DIVERGENCE_BOUND:g}, "
             f"{K.DIVERGENCE_PER_INPUT:g}·input amplitude)) at t = {t_fail:.6g} s; "
-            f"{len(bad)} of {n} scenarios diverged")
+            f"{len(bad)} of {n} scenarios failed")
     if bad.size:
         for i, j in bad:
             result.raw[i, j, [OUT_SUM_Y1_SQ, OUT_SUM_V1_SQ, OUT_SUM_A1_SQ]] = np.nan
@@ -615,16 +623,26 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
 
     def one(task):
         i, lo, hi = task
-        kernels[i](lo, hi, pm, gr, gb, pl, pd, ps, delays_rows, kind, exc, inputs, rows_in, dt,
-                   k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist, out,
-                   np.zeros(work_shape))
+        try:
+            kernels[i](lo, hi, pm, gr, gb, pl, pd, ps, delays_rows, kind, exc, inputs, rows_in,
+                       dt, k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist,
+                       out, np.zeros(work_shape))
+        except RaildampError:
+            raise
+        except Exception as err:  # a user's compiled function failed to compile or raised
+            raise SimulationError(
+                f"model {model.name!r}, law {controllers[i].law.name!r}, {damper.name} damper, "
+                f"{sensors.name} sensors: the compiled kernel raised {type(err).__name__}: "
+                f"{exception_summary(err)} (a compiled function must not raise: return NaN, "
+                "and the row is marked diverged)") from None
 
     bounds = _chunk_bounds(len(tasks), chunks, progress)
     with planned(kernels):
         for a, b in zip(bounds[:-1], bounds[1:]):
             if b <= a:
                 continue
-            K.run_tasks(one, tasks[a:b], threads)
+            K.run_tasks(one, tasks[a:b], threads,
+                        work=sum(hi - lo for _, lo, hi in tasks[a:b]) * n_steps)
             if progress is not None:
                 progress(tasks[b - 1][2], n_rows)
     names = tuple(s.name for s in model.output_signals)
@@ -633,6 +651,19 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
     return (out.reshape(n_ctrl, n_case, -1), states.reshape(n_ctrl, n_case, -1),
             hist.reshape(n_ctrl, n_case, n_hist, -1) if hist_every else None, names,
             hist_names, ())
+
+
+def _mark_nonfinite(result: SimulationResult, unsummed) -> None:
+    """A scenario whose state stayed bounded (status ok) but one of whose summed columns is
+    NaN or Inf gets :data:`~raildamp.simulate.columns.STATUS_NONFINITE`: a non-finite
+    number is never reported as a result."""
+    names = result.layout.names()
+    skip = set(unsummed or ()) | {"status", "fail_step"}
+    summed = [k for k, name in enumerate(names) if name not in skip]
+    with np.errstate(invalid="ignore"):
+        finite = np.all(np.isfinite(result.raw[..., summed]), axis=-1)
+    status = result.raw[..., OUT_STATUS]
+    status[(status == STATUS_OK) & ~finite] = STATUS_NONFINITE
 
 
 _USER_KERNELS: dict[int, Callable] = {}

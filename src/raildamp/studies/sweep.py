@@ -18,7 +18,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..control import ControlLaw, get_law
-from ..errors import ParameterError
+from ..errors import DivergenceError, ParameterError
 from ..excitation import SinusoidalAlignment, SteppedSine
 from ..excitation.alignment import TRACK_WAVELENGTH_WINDOW_M
 from ..parameters import ParameterSet
@@ -128,6 +128,7 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
               settle: float = 0.0, history_every: int | None = None, model=None,
               speed_kmh: float | None = None, wavelength_m=None,
               window_m: tuple[float, float] = TRACK_WAVELENGTH_WINDOW_M,
+              allow_unstable: bool = False,
               progress: Callable[[int, int], None] | None = None) -> SweepResult:
     """Run a stepped-sine sweep of ``laws`` over ``frequency_hz``, or with ``speed_kmh`` a
     sweep of sinusoidal alignments over ``wavelength_m`` (or ``frequency_hz`` at that
@@ -176,6 +177,11 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
         With ``speed_kmh``: the alignment's wavelengths [m] (instead of ``frequency_hz``).
     window_m : tuple of float
         The wavelength window of the track data [m]; a wavelength outside it is refused.
+    allow_unstable : bool
+        Run a speed-dependent model at a speed where its linearisation is unstable (above
+        its linear critical speed: a growing mode with the dampers at ``cmin``, ``cs`` or
+        ``cmax``). Refused by default: the response grows with the duration, and the
+        metrics measure that growth, not a steady state.
     progress : callable, optional
         ``progress(done, total)`` as the blocks finish.
 
@@ -183,6 +189,12 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
     -------
     SweepResult
         Rows in the order of ``laws``.
+
+    Raises
+    ------
+    DivergenceError
+        At a speed where the linearised vehicle is unstable (without ``allow_unstable``),
+        or when a scenario diverges.
     """
     params = ParameterSet() if params is None else params
     laws = [get_law(l) for l in laws]
@@ -193,6 +205,7 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
             raise ParameterError("wavelength_m needs speed_kmh (the speed it is run over at)")
         excitation = SteppedSine(frequency_hz, amplitude=amplitude)
     else:
+        _refuse_unstable(model, params, speed_kmh, allow_unstable)
         excitation = SinusoidalAlignment(
             speed_kmh=speed_kmh, amplitude=amplitude, window_m=window_m,
             wavelength_m=wavelength_m, frequency_hz=None if wavelength_m is not None else
@@ -215,3 +228,21 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
                       settle=settle, history_every=history_every,
                       progress=sweep_progress if progress else None)
     return SweepResult(result=result, params=resolved, selectors=selectors)
+
+
+def _refuse_unstable(model, params: ParameterSet, speed_kmh: float, allow: bool) -> None:
+    """A sweep at a speed where the linearised vehicle has a growing mode is refused."""
+    from ..models import get_model
+    from .ride import speed_stability
+
+    m = get_model(model)
+    if allow or not m.speed_dependent:
+        return
+    (row,) = speed_stability(m, params, [speed_kmh])
+    if not row["stable"]:
+        raise DivergenceError(
+            f"model {m.name!r} is linearly unstable at {speed_kmh:g} km/h: mode "
+            f"{row['mode']} at {row['frequency_hz']:.3g} Hz has ζ = {row['damping_ratio']:.3g} "
+            f"with every damper at {row['damping']}; its response grows with the duration "
+            "(see raildamp stability for the critical speed; allow_unstable / "
+            "--allow-unstable runs it anyway)")
