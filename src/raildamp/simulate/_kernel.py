@@ -737,7 +737,7 @@ def run_blocks(kernel_of, batch: KernelBatch, n_threads: int) -> int:
 
     loader = _preload([(k, batch.block_arguments(b, lo, lo + w) + (w,))
                        for b, lo, w, k in plan])
-    run_tasks(one, plan, n_threads)
+    run_tasks(one, plan, n_threads, work=sum(w for _, _, w, _ in plan) * int(batch.n_steps))
     if loader is not None:
         loader.join()
     return 0
@@ -782,16 +782,26 @@ def _preload(calls):
     return thread
 
 
-def run_tasks(one, tasks, n_threads: int) -> None:
+#: Tasks of fewer scenario-steps than this run on the calling thread (no thread to start).
+INLINE_WORK = 2_000_000
+
+
+def run_tasks(one, tasks, n_threads: int, *, work: float = math.inf) -> None:
     """``one(task)`` for every task, on ``n_threads`` threads taking the next task in
-    order (the kernels release the GIL); the first exception is re-raised."""
+    order (the kernels release the GIL); the first exception is re-raised.
+
+    The calling thread only waits, so that an interrupt (Ctrl-C) is raised in it at once,
+    not when a compiled task ends: then no further task starts, and the command line ends
+    the process (a task already running finishes in the background of a Python session).
+    ``work`` (scenario-steps of all the tasks) below :data:`INLINE_WORK` runs them on the
+    calling thread instead: a short call is not worth a thread."""
     n_threads = max(1, min(int(n_threads), len(tasks)))
     if numba.config.DISABLE_JIT:  # plain Python: IEEE division as in compiled code
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             for task in tasks:
                 one(task)
         return
-    if n_threads == 1:
+    if work < INLINE_WORK:
         for task in tasks:
             one(task)
         return
@@ -810,12 +820,15 @@ def run_tasks(one, tasks, n_threads: int) -> None:
             except BaseException as exc:  # pragma: no cover - kernels do not raise
                 errors.append(exc)
 
-    threads = [threading.Thread(target=worker, daemon=True) for _ in range(n_threads - 1)]
+    threads = [threading.Thread(target=worker, daemon=True) for _ in range(n_threads)]
     for th in threads:
         th.start()
-    worker()
-    for th in threads:
-        th.join()
+    try:
+        for th in threads:
+            th.join()  # interruptible: a signal is handled while the workers compute
+    except BaseException:
+        errors.append(KeyboardInterrupt())  # the workers take no new task
+        raise
     if errors:  # pragma: no cover
         raise errors[0]
 
