@@ -34,8 +34,28 @@ def build_parser() -> "argparse.ArgumentParser":
     import importlib
 
     class _Parser(argparse.ArgumentParser):
+        def __init__(self, *args, **kwargs):
+            # no abbreviations: `--damper X` must not silently mean `--damper-tau-s X`
+            kwargs.setdefault("allow_abbrev", False)
+            super().__init__(*args, **kwargs)
+
         def error(self, message: str):  # one line, exit code 2
-            self.exit(2, f"{self.prog}: error: {message}\n")
+            self.exit(2, f"{self.prog}: error: {message}{self._close_options(message)}\n")
+
+        def _close_options(self, message: str) -> str:
+            """``(did you mean --x?)`` for an unrecognised option close to a real one."""
+            import difflib
+
+            if not message.startswith("unrecognized arguments:"):
+                return ""
+            options = [o for o in self._option_string_actions if o.startswith("--")]
+            for word in message.split(":", 1)[1].split():
+                if word.startswith("--"):
+                    close = difflib.get_close_matches(word.split("=")[0], options, n=2,
+                                                      cutoff=0.6)
+                    if close:
+                        return f" (did you mean {' or '.join(close)}?)"
+            return ""
 
     parser = _Parser(prog="raildamp", description="Semi-active suspension control of railway "
                      "vehicles: control laws, a fast batched simulator, metrics.")
@@ -43,6 +63,7 @@ def build_parser() -> "argparse.ArgumentParser":
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in _subcommand_modules():
         importlib.import_module(f"{__name__}.{name}").add_parser(sub)
+    parser.set_defaults(_commands=sub.choices)
     return parser
 
 
@@ -167,13 +188,19 @@ def _interrupted() -> int:
 def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # said by the command's own parser, which knows its options
+            commands = getattr(args, "_commands", {})
+            commands.get(getattr(args, "command", None), parser).error(
+                f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as exc:  # --help, --version, or a one-line usage error (code 2)
         return int(exc.code or 0)
     if not getattr(args, "run", None):
         parser.print_help()
         return 2
     command = args.command
+    if sys.stdout is None:  # started with stdout closed (`>&-`): writing fails in one line
+        sys.stdout = _ClosedStream()
     try:
         code = int(args.run(args) or 0)
         sys.stdout.flush()  # a full disk or closed pipe shows here, not at exit
@@ -192,12 +219,32 @@ def _main(argv: list[str] | None) -> int:
         return _error(command, f"cannot write {where}: {os_reason(exc)}")
     except MemoryError:
         return _error(command, "out of memory; use a smaller size")
+    except OverflowError as exc:  # a safety net: values are range-checked where they enter
+        return _error(command, f"a number overflowed ({exc}): an option or parameter is far "
+                               "outside its physical range")
 
 
 def _error(command: str, message: str) -> int:
     _silence_stdout()  # what is left in stdout's buffer must not fail again at exit
     print(f"raildamp {command}: error: {message}", file=sys.stderr)
     return 2
+
+
+class _ClosedStream:
+    """What ``sys.stdout`` is when the process started with it closed: every write fails
+    with EBADF, which the command reports as one line ("cannot write <stdout>: …"); a
+    command that prints nothing is not affected."""
+
+    def write(self, text: str) -> int:
+        import errno
+
+        raise OSError(errno.EBADF, "stdout is closed")
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
 
 
 def _stdout_name(exc: OSError) -> str:

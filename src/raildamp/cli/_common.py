@@ -235,11 +235,13 @@ def add_dask_options(group, *, workers: int = 2) -> None:
                        help=f"workers of --dask local (default {workers})")
 
 
-def add_model_options(parser: argparse.ArgumentParser, *, model_file: bool = True) -> None:
-    """``--model NAME`` and ``--model-file FILE.py`` (the vehicle model to simulate)."""
+def add_model_options(parser: argparse.ArgumentParser, *, model_file: bool = True,
+                      default: str = "quarter-lateral") -> None:
+    """``--model NAME`` and ``--model-file FILE.py`` (the vehicle model to simulate);
+    ``default`` is what the command runs without either (its help says so)."""
     group = parser.add_argument_group("model")
     group.add_argument("--model", default=None, metavar="NAME",
-                       help="vehicle model (default quarter-lateral; see 'raildamp models')")
+                       help=f"vehicle model (default {default}; see 'raildamp models')")
     if model_file:
         group.add_argument("--model-file", default=None, metavar="FILE.py",
                            help="a Python file defining VehicleModel instances (MODEL = ...): "

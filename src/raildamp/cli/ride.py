@@ -13,8 +13,8 @@ from ._common import (add_damper_options, add_sensor_options, add_force_option, 
 
 HELP = "ride comfort (ISO 2631 W_d, EN 12299, Sperling) of laws at speed on a track"
 DESCRIPTION = """\
-Drive the quarter model with yw(t) = alignment(V·t) on one seeded track for every law and
-speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.s., ISO
+Drive the vehicle model (--model, default quarter-lateral) with yw(t) = alignment(V·t) on one
+seeded track for every law and speed, and rate the carbody lateral acceleration after --settle: unweighted r.m.s., ISO
 2631-1 W_d-weighted r.m.s., Sperling W_z (lateral), and the EN 12299 lateral term of N_MV,
 6·a_YP95 (partial: a lateral model has no x and z terms). Prints CSV (law, speed_kmh,
 rms_acceleration_m_s2, wd_rms_m_s2, sperling_wz, en12299_lateral, then extras) to stdout, or

@@ -34,7 +34,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--law", default=None, metavar="LAW",
                    help="the law whose dampers are linearised: passive (at its cs) or a "
                         "semi-active law (at --damping, default cmin: its off state)")
-    add_model_options(p)
+    add_model_options(p, default="full-lateral")
     add_parameter_options(p)
     p.add_argument("--out", metavar="FILE", help="write the rows to .csv or .json")
     p.add_argument("--plot", metavar="FILE.png", help="write the root-locus style figure "
