@@ -631,7 +631,7 @@ def test_sensors_round_trip_through_toml(tmp_path):
     (["--sensors", "typo"], "did you mean 'typical'"),
     (["--sensors", "typical", "--estimator", "kalmn"], "did you mean 'kalman'"),
     (["--estimator", "kalman"], "applies to the typical sensor chain"),
-    (["--sensors", "typical", "--noise-scale", "-1"], "noise_scale must be finite and >= 0"),
+    (["--sensors", "typical", "--noise-scale", "-1"], "noise_scale must lie in [0, 10000]"),
     (["--params", "{toml}"], "accel_noise_density_m_s2_rthz must be a number"),
 ])
 def test_cli_bad_sensor_input_is_one_line_exit_2_and_no_file(tmp_path, capsys, args, message):

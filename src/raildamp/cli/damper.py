@@ -25,7 +25,6 @@ example: raildamp damper --model bouc-wen --amplitude-m 0.01 --frequency-hz 2.5 
 
 #: The most cycles and CSV rows one run writes (a loop settles within a few cycles).
 MAX_CYCLES = 200
-MAX_ROWS = 2e7
 
 #: The commands of ``--plot``: fractions of ``v_max`` (voltage-driven) or of ``[cmin, cmax]``.
 _PLOT_FRACTIONS = (0.0, 0.25, 0.5, 1.0)
@@ -157,6 +156,7 @@ def _plot(damper, unit, params, kw, path):
 def run(args: argparse.Namespace) -> int:
     from .._io import atomic_write_bytes, atomic_write_text
     from ..dampers import characterise
+    from ..dampers.characterise import MAX_LOOP_ROWS
     from ..parameters import ParameterSet, load_parameters
     from .track import plot_path, require_matplotlib
 
@@ -169,9 +169,9 @@ def run(args: argparse.Namespace) -> int:
     if args.cycles > MAX_CYCLES:
         raise ConfigError(f"--cycles must be at most {MAX_CYCLES} (a loop settles within a "
                           f"few cycles), got {args.cycles}")
-    if steps > MAX_ROWS:
+    if steps > MAX_LOOP_ROWS:
         raise ConfigError(f"--cycles × --steps-per-cycle = {steps} rows; at most "
-                          f"{MAX_ROWS:.0e}")
+                          f"{MAX_LOOP_ROWS:.0e}")
     if plot:
         require_matplotlib()
     params = load_parameters(args.params) if args.params else ParameterSet()

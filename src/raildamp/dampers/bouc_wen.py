@@ -328,6 +328,15 @@ def _no_derivatives(c_cmd, d, vr, z, iz, p, dz):
     return None
 
 
+#: Ranges of the settings and rates that bound a run's work: (lowest, highest, why). Inside
+#: them a sub-step count stays within ``max_substeps`` and a run ends in minutes.
+LIMITS = {
+    "tolerance": (1e-8, 0.5, "the sub-steps' local error; 1e-4 by default"),
+    "max_substeps": (1.0, 1e6, "sub-steps per step; 4000 by default"),
+    "eta": (1e-3, 1e5, "the command filter's rate [1/s]: MR dampers' are 50-200 1/s"),
+}
+
+
 @register_damper
 class BoucWenDamper(CommandedDamper):
     """Modified Bouc–Wen MR damper (Spencer et al. 1997), see the module docstring for the
@@ -368,6 +377,11 @@ class BoucWenDamper(CommandedDamper):
     def _validate(self) -> None:
         from ..errors import ParameterError
 
+        for name, (low, high, why) in LIMITS.items():
+            value = getattr(self, name)
+            if not low <= value <= high:
+                raise ParameterError(f"bouc-wen {name} must lie in [{low:g}, {high:g}] ({why}), "
+                                     f"got {value!r}")
         if self.n < 1.0:
             raise ParameterError(f"bouc-wen n must be >= 1, got {self.n!r}")
         if self.gamma + self.beta <= 0.0:

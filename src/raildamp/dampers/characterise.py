@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from .._jit import jit, rebind
-from ..errors import ParameterError, StepSizeError
+from ..errors import ParameterError, SimulationError, SizeError, StepSizeError
 from .base import DamperModel, get_damper
 
 __all__ = ["DamperLoop", "characterise", "LOOP_RATE_LIMIT", "MIN_STEPS_PER_CYCLE"]
@@ -31,6 +31,9 @@ __all__ = ["DamperLoop", "characterise", "LOOP_RATE_LIMIT", "MIN_STEPS_PER_CYCLE
 LOOP_RATE_LIMIT = 0.5
 #: Fewest RK4 steps per cycle of the motion.
 MIN_STEPS_PER_CYCLE = 2000
+#: Most rows of a loop (steps per cycle × cycles + 1): 2e7 rows are 0.8 GB of results. A
+#: stiffer damper (a lag of 1e-7 s needs 1e7 steps per cycle) is refused before it runs.
+MAX_LOOP_ROWS = 20_000_000
 
 
 def _placeholder(*args):  # pragma: no cover - rebound per damper
@@ -247,6 +250,10 @@ def characterise(damper="bouc-wen", *, amplitude_m: float = 0.01, frequency_hz: 
     StepSizeError
         ``steps_per_cycle`` too few for the damper's rate (RK4 states), or a step that
         needs more sub-steps than the damper allows (states it advances itself).
+    SizeError
+        More than :data:`MAX_LOOP_ROWS` rows (a very stiff damper's automatic step).
+    SimulationError
+        The force became NaN or infinite (parameters outside the model's range).
     """
     from ..parameters import ParameterSet
 
@@ -282,6 +289,12 @@ def characterise(damper="bouc-wen", *, amplitude_m: float = 0.01, frequency_hz: 
             f"use at least {int(math.ceil(rate * period / 2.5))}")
     steps_per_cycle = int(steps_per_cycle)
     n_steps = steps_per_cycle * int(cycles)
+    if n_steps + 1 > MAX_LOOP_ROWS:
+        raise SizeError(
+            f"the {damper.name} damper's loop needs {steps_per_cycle:.3g} steps per cycle × "
+            f"{int(cycles)} cycles = {n_steps + 1:.3g} rows (its fastest rate {rate:.3g} 1/s), "
+            f"more than {MAX_LOOP_ROWS:.0e}: use fewer cycles, a lower frequency or a less "
+            "stiff damper")
     out = np.zeros((n_steps + 1, 5))
     p = np.ascontiguousarray(damper.pack(params), dtype=float)
     z0 = np.zeros(damper.n_states)
@@ -289,6 +302,14 @@ def characterise(damper="bouc-wen", *, amplitude_m: float = 0.01, frequency_hz: 
                          p, z0, out)
     if damper.advances_states:
         damper.check_final_states(z0[None, :], period / steps_per_cycle)
+    bad = np.flatnonzero(~np.all(np.isfinite(out[:, 3:5]), axis=1))
+    if bad.size:
+        what = "force" if not np.isfinite(out[bad[0], 3]) else "dissipated energy"
+        raise SimulationError(
+            f"the {damper.name} damper's {what} became "
+            f"{float(out[bad[0], 3 if what == 'force' else 4])!r}"
+            f" at t = {out[bad[0], 0]:.6g} s: its parameters or the motion (amplitude "
+            f"{amplitude_m:g} m) are outside the range the model can integrate")
     return DamperLoop(time_s=out[:, 0], displacement_m=out[:, 1], velocity_m_s=out[:, 2],
                       force_n=out[:, 3], energy_j=out[:, 4], steps_per_cycle=steps_per_cycle,
                       command=command)

@@ -26,6 +26,16 @@ def c_library_law(law: ControlLaw | str) -> ControlLaw:
     ids ``RD_LAW_*`` of ``raildamp.h``). A vector law (``modal-sh``) or a user's law has no C
     implementation and is refused.
 
+    Parameters
+    ----------
+    law : ControlLaw or str
+        The law, or its name.
+
+    Returns
+    -------
+    ControlLaw
+        The registered built-in law.
+
     Raises
     ------
     ParameterError

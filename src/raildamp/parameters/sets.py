@@ -18,6 +18,7 @@ from .full_vehicle import FullVehicleParameters, builtin_full_vehicle
 
 __all__ = [
     "PARAMETER_UNITS",
+    "PARAMETER_RANGES",
     "VehicleParameters",
     "DamperLimits",
     "DamperModelSpec",
@@ -40,6 +41,16 @@ PARAMETER_UNITS = {
 #: Largest number of velocity regions a scheduled law (new SH, new DV) may have.
 MAX_REGIONS = 8
 
+#: The range ``[low, high]`` of each vehicle and damper-limit value (units as
+#: :data:`PARAMETER_UNITS`). Far wider than any railway vehicle's (a quarter carbody is
+#: 5-15 t); outside it the numbers stop being a vehicle, and intermediate products (``k/m``)
+#: overflow or lose every digit.
+PARAMETER_RANGES = {
+    "carbody_mass": (1.0, 1e7), "bogie_mass": (1.0, 1e7),
+    "secondary_stiffness": (1.0, 1e15), "secondary_damping": (0.0, 1e12),
+    "primary_stiffness": (1.0, 1e15), "cmin": (0.0, 1e12), "cmax": (1.0, 1e12),
+}
+
 
 def _positive(name: str, value: float) -> float:
     value = _number(name, value)
@@ -52,6 +63,15 @@ def _non_negative(name: str, value: float) -> float:
     value = _number(name, value)
     if value < 0.0:
         raise ParameterError(f"{name} must be non-negative, got {value!r}")
+    return value
+
+
+def _in_range(name: str, value: float) -> float:
+    """``value`` checked against :data:`PARAMETER_RANGES` (after its sign check)."""
+    low, high = PARAMETER_RANGES[name]
+    if not low <= value <= high:
+        raise ParameterError(f"{name} must lie in [{low:g}, {high:g}] {PARAMETER_UNITS[name]}, "
+                             f"got {value!r}")
     return value
 
 
@@ -132,7 +152,8 @@ class VehicleParameters:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             check = _non_negative if f.name == "secondary_damping" else _positive
-            object.__setattr__(self, f.name, check(f.name, getattr(self, f.name)))
+            object.__setattr__(self, f.name,
+                               _in_range(f.name, check(f.name, getattr(self, f.name))))
 
 
 @dataclass(frozen=True)
@@ -151,8 +172,8 @@ class DamperLimits:
     cmax: float = 50000.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "cmin", _non_negative("cmin", self.cmin))
-        object.__setattr__(self, "cmax", _positive("cmax", self.cmax))
+        object.__setattr__(self, "cmin", _in_range("cmin", _non_negative("cmin", self.cmin)))
+        object.__setattr__(self, "cmax", _in_range("cmax", _positive("cmax", self.cmax)))
         if self.cmin > self.cmax:
             raise ParameterError(
                 f"cmin must not exceed cmax, got cmin={self.cmin!r} > cmax={self.cmax!r} N·s/m"

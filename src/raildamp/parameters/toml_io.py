@@ -58,12 +58,15 @@ _UNITS = {**{k: v.replace("·", "*").replace("²", "^2")
 def _damper_model(section: dict[str, Any], base: DamperModelSpec) -> DamperModelSpec:
     """The damper model of a ``[damper]`` table (its ``model``, top-level options and the
     model's sub-table), starting from ``base``'s."""
-    model = str(section.get("model", base.model)).strip().lower()
-    options = dict(base.options) if model == base.model else {}
-    options.update({k: section[k] for k in DAMPER_TOP_KEYS if k in section})
     from ..dampers import list_dampers
 
     tables = {damper_table_name(cls.name): cls.name for cls in list_dampers()}
+    given = [k for k, v in section.items() if isinstance(v, dict) and k in tables]
+    # one model's table and no `model` key: the table says which model it is
+    default = tables[given[0]] if "model" not in section and len(given) == 1 else base.model
+    model = str(section.get("model", default)).strip().lower()
+    options = dict(base.options) if model == base.model else {}
+    options.update({k: section[k] for k in DAMPER_TOP_KEYS if k in section})
     for key, value in section.items():
         if isinstance(value, dict):
             if key not in tables:
@@ -172,7 +175,8 @@ def load_parameters(path: str | os.PathLike) -> ParameterSet:
     Returns
     -------
     ParameterSet
-        The parameters (``source`` from the file's ``source`` key, if it has one).
+        The parameters: ``source`` is the file's ``source`` key, or else names the file
+        over the built-in set's source.
 
     Raises
     ------
@@ -181,7 +185,10 @@ def load_parameters(path: str | os.PathLike) -> ParameterSet:
     ParameterError
         A value out of range.
     """
-    return parameters_from_dict(read_toml(path, what="parameter"))
+    data = read_toml(path, what="parameter")
+    if "source" not in data:  # what the file does not set is still the built-in set's
+        data = {**data, "source": f"{os.fspath(path)}, over {ParameterSet().source}"}
+    return parameters_from_dict(data)
 
 
 def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:

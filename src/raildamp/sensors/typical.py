@@ -69,6 +69,15 @@ TYPICAL_VALUES = {
 
 _INTEGER_KEYS = ("accel_bits", "lvdt_bits", "delay_samples", "kalman_known_force")
 _MAX_DELAY_SAMPLES = 10000
+#: The largest factor on the noise levels (``noise_scale``).
+MAX_NOISE_SCALE = 1e4
+#: The largest magnitude of each real value: far beyond any sensor's, below what makes the
+#: noise variances and the filter's Riccati equation overflow.
+TYPICAL_MAX = {
+    "accel_noise_density_m_s2_rthz": 10.0, "accel_bias_m_s2": 100.0, "lvdt_noise_m": 1.0,
+    "sample_rate_hz": 1e9, "antialias_hz": 1e9, "integrator_corner_hz": 1e6,
+    "differentiator_hz": 1e12, "kalman_input_rms_m_s": 100.0, "kalman_input_hz": 1e4,
+}
 
 # -- the packed parameter vector ----------------------------------------------------------------
 P_SEED, P_NPER, P_ND, P_NMX, P_DELAY, P_KALMAN, P_AA_W = range(7)
@@ -341,6 +350,9 @@ def validate_values(values: dict) -> dict:
                 raise ParameterError(f"sensors: {key} must be finite, got {v!r}")
         elif not (math.isfinite(v) and v >= 0):
             raise ParameterError(f"sensors: {key} must be finite and >= 0, got {v!r}")
+        if key in TYPICAL_MAX and not abs(v) <= TYPICAL_MAX[key]:
+            raise ParameterError(f"sensors: {key} must be at most {TYPICAL_MAX[key]:g} in "
+                                 f"magnitude, got {v!r}")
         out[key] = v
     return out
 
@@ -388,11 +400,16 @@ class TypicalSensors(SensorChain):
             raise ParameterError(f"sensors: seed must be an integer in [0, 2**32), got {seed!r}")
         self.seed = int(seed)
         scale = _number("noise_scale", noise_scale)
-        if not (math.isfinite(scale) and scale >= 0):
-            raise ParameterError(f"sensors: noise_scale must be finite and >= 0, got {scale!r}")
+        if not (math.isfinite(scale) and 0 <= scale <= MAX_NOISE_SCALE):
+            raise ParameterError(f"sensors: noise_scale must lie in [0, {MAX_NOISE_SCALE:g}], "
+                                 f"got {scale!r}")
         self.noise_scale = scale
         self.values = {**TYPICAL_VALUES, **validate_values(overrides)}
         self.overrides = tuple(sorted(overrides))
+        foreign = sorted(k for k in overrides if k.startswith("kalman_") and key != "kalman")
+        if foreign:  # an option of another estimator is not silently ignored
+            raise ParameterError(f"sensors: {', '.join(foreign)} set{'s' if len(foreign) == 1 else ''}"
+                                 f" the kalman estimator, but the estimator is {key!r}")
         # sample reads the laws' coefficients: the kalman estimator with the known force
         self.needs_commands = key == "kalman" and bool(self.values["kalman_known_force"])
         v = self.values
