@@ -74,7 +74,7 @@ def test_json_carries_the_critical_speed(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, message", [
     (["--speed-kmh", "600:50:10"], "is empty (stop below start)"),
-    (["--speed-kmh=-50:100:10"], "speeds must be positive"),
+    (["--speed-kmh=-50:100:10"], "speeds must lie in (0, 1000] km/h"),
     (["--speed-kmh", "50:100:0"], "the step must be positive"),
     (["--speed-kmh", "fast"], "speed range must be START:STOP:STEP or V1,V2,..."),
     (["--speed-kmh", "50:700:50"], "outside the speed range of parameter set 'mpe2019'"),

@@ -82,7 +82,7 @@ def test_alignment_refuses_bad_wavelengths(kwargs, text):
 
 
 def test_alignment_refuses_non_positive_speed():
-    with pytest.raises(ParameterError, match="speed_kmh must be finite and > 0"):
+    with pytest.raises(ParameterError, match=r"speed_kmh must lie in \(0, 1000\] km/h"):
         SinusoidalAlignment(speed_kmh=0.0, wavelength_m=[10.0])
 
 

@@ -388,6 +388,9 @@ def test_the_limits_page_states_the_declared_limits():
     assert f"| {MAX_SCENARIO_STEPS:g} | `--force` |" in page
     assert f"| {MAX_LOOP_ROWS:g} |" in page and f"| {MAX_CYCLES} |" in page
     assert f"`delay_samples` | [0, {_MAX_DELAY_SAMPLES}] |" in page
+    from raildamp.parameters.speed import MAX_SPEED_KMH
+
+    assert f"| (0, {MAX_SPEED_KMH:g}] km/h |" in page
 
 
 # -- properties over more commands' numeric options -------------------------------------------------
@@ -458,3 +461,23 @@ def test_export_fmu_options_give_an_error_line_or_an_fmu(tmp_path_factory, perio
                               "--cmax", _text(cmax), "--out", str(out)])
     _outcome(code, stdout, err)
     assert out.exists() == (code == 0)
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["ride", "--law", "sh", "--speed-kmh", "1e300", "--duration", "6", "--settle", "0"],
+     "--speed-kmh must lie in (0, 1000] km/h, got 1e+300"),
+    (["stability", "--speed-kmh", "100,2000"], "speeds must lie in (0, 1000] km/h, got 2000"),
+    (["info", "--model", "full-lateral", "--speed-kmh", "5000"],
+     "model 'full-lateral': the speed must lie in (0, 1000] km/h"),
+    (["track", "--spectrum", "german-low", "--speed-kmh", "1e9"], "--speed-kmh must lie in"),
+    (["tune", "--law", "sh", "--objective", "comfort", "--speed-kmh", "1e300", "--budget", "10",
+      "--optimizer", "de"], "speed_kmh must lie in (0, 1000] km/h"),
+    (["tune", "--law", "sh", "--speed-kmh", "300", "--budget", "10", "--optimizer", "de"],
+     "--speed-kmh applies to --objective comfort, not mean-transmissibility"),
+])
+def test_a_speed_beyond_any_railway_and_an_ignored_option_are_refused(tmp_path, monkeypatch,
+                                                                     argv, message):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = _run([*argv, *(["--out", "t"] if argv[0] == "tune" else [])])
+    _refused(code, err, argv[0], message)
+    assert list(tmp_path.iterdir()) == []

@@ -174,8 +174,8 @@ def test_ride_stderr_names_passive_once_and_seeds_are_32_bit(tmp_path, capsys):
 # Each bad input: one line on stderr, exit 2, nothing written.
 BAD = [
     (["track", "--spectrum", "german-lo", "--length", 100], "did you mean 'german-low'"),
-    (["track", "--spectrum", "german-low", "--speed-kmh", 0], "must be > 0"),
-    (["track", "--spectrum", "german-low", "--speed-kmh", -50], "must be > 0"),
+    (["track", "--spectrum", "german-low", "--speed-kmh", 0], "must lie in (0, 1000] km/h"),
+    (["track", "--spectrum", "german-low", "--speed-kmh", -50], "must lie in (0, 1000] km/h"),
     (["track", "--spectrum", "german-low", "--wavelength-min", 50, "--wavelength-max", 3],
      "inverted wavelength window"),
     (["track", "--spectrum", "german-low", "--method", "fft"], "did you mean 'ifft'"),
@@ -185,8 +185,8 @@ BAD = [
     (["track", "--spectrum", "german-low", "--length", 10],
      "--length 10 m is shorter than the longest wavelength (--wavelength-max 120 m)"),
     (["ride", "--track", "german-lo"], "did you mean 'german-low'"),
-    (["ride", "--speed-kmh", "160,0"], "must be > 0"),
-    (["ride", "--speed-kmh", "-160"], "must be > 0"),
+    (["ride", "--speed-kmh", "160,0"], "must lie in (0, 1000] km/h, got 0"),
+    (["ride", "--speed-kmh", "-160"], "must lie in (0, 1000] km/h, got -160"),
     (["ride", "--wavelength-min", 120, "--wavelength-max", 1], "inverted wavelength window"),
     (["ride", "--law", "new-shh"], "did you mean 'new-sh'"),
     (["ride", "--track", "missing.csv"], "cannot read"),
@@ -332,8 +332,8 @@ def test_band_limit_removes_out_of_band_content():
 
 @pytest.mark.parametrize(
     ("kwargs", "error", "match"),
-    [({"speed_kmh": [160.0, 0.0]}, ParameterError, "speed_kmh must be finite and > 0"),
-     ({"speed_kmh": -10.0}, ParameterError, "> 0"),
+    [({"speed_kmh": [160.0, 0.0]}, ParameterError, r"speed_kmh must lie in \(0, 1000\] km/h"),
+     ({"speed_kmh": -10.0}, ParameterError, "must lie in"),
      ({"speed_kmh": []}, ParameterError, "1-D list"),
      ({"track": "german-lo"}, UnknownNameError, "did you mean 'german-low'"),
      ({"wavelength_min_m": 50.0, "wavelength_max_m": 20.0}, ParameterError, "inverted"),

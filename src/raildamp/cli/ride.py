@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..errors import ConfigError, ParameterError
+from ..errors import ConfigError
 from ._common import (add_damper_options, add_sensor_options, add_force_option, add_law_option, add_model_options,
                       add_parameter_options, check_output, number, number_list, plural,
                       positive_int, positive_number, progress_bar, resolve_parameters,
@@ -131,7 +131,6 @@ def _track_argument(text: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    import numpy as np
 
     from ..excitation.track import TrackIrregularity
     from ..studies.ride import run_ride
@@ -141,9 +140,9 @@ def run(args: argparse.Namespace) -> int:
                         require_matplotlib)
 
     laws = expand_laws(args.law)
-    speeds = np.asarray(args.speed_kmh, dtype=float)
-    if np.any(speeds <= 0):
-        raise ParameterError(f"--speed-kmh must be > 0, got {','.join(f'{v:g}' for v in speeds)}")
+    from ..parameters.speed import check_speeds_kmh
+
+    speeds = check_speeds_kmh(args.speed_kmh, what="--speed-kmh")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
     check_output(args.out, suffixes=(".csv", ".json"))

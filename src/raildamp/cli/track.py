@@ -150,8 +150,10 @@ def run(args: argparse.Namespace) -> int:
     if args.spectrum is None:
         raise ConfigError("--spectrum NAME is required (see raildamp track --list)")
     spectrum = get_spectrum(args.spectrum, args.component)
-    if args.speed_kmh is not None and not args.speed_kmh > 0:
-        raise ParameterError(f"--speed-kmh must be > 0, got {args.speed_kmh:g}")
+    if args.speed_kmh is not None:
+        from ..parameters.speed import check_speeds_kmh
+
+        check_speeds_kmh(args.speed_kmh, what="--speed-kmh")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
     short = args.length < hi

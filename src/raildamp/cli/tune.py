@@ -89,15 +89,17 @@ def add_parser(subparsers) -> None:
                       help="input amplitude [m] (default 0.005)")
     grid.add_argument("--weights", type=number_list, default=None, metavar="W1,W2,...",
                       help="rms-acceleration: one weight per frequency")
-    track = p.add_argument_group("comfort objective")
-    track.add_argument("--speed-kmh", type=positive_number, default=200.0,
-                       help="vehicle speed [km/h] (default 200)")
-    track.add_argument("--spectrum", default="german-low",
-                       help="track spectrum (default german-low)")
-    track.add_argument("--track-seed", type=int, default=0,
-                       help="seed of the track synthesis (default 0)")
-    track.add_argument("--tracks", type=positive_int, default=8,
-                       help="independent track sections averaged (default 8)")
+    track = p.add_argument_group("comfort objective (refused with another objective)")
+    track.add_argument("--speed-kmh", type=positive_number, default=None,
+                       help=f"vehicle speed [km/h] (default {COMFORT_DEFAULTS['speed_kmh']:g})")
+    track.add_argument("--spectrum", default=None,
+                       help=f"track spectrum (default {COMFORT_DEFAULTS['spectrum']})")
+    track.add_argument("--track-seed", type=int, default=None,
+                       help=f"seed of the track synthesis (default "
+                            f"{COMFORT_DEFAULTS['track_seed']})")
+    track.add_argument("--tracks", type=positive_int, default=None,
+                       help=f"independent track sections averaged (default "
+                            f"{COMFORT_DEFAULTS['tracks']})")
     add_simulation_options(p)
     add_model_options(p)
     add_damper_options(p)
@@ -114,6 +116,23 @@ def add_parser(subparsers) -> None:
     opts.add_argument("--no-plot", action="store_true", help="skip convergence.png")
     add_force_option(opts)
     p.set_defaults(run=run)
+
+
+#: The comfort objective's options when not given (they belong to it alone).
+COMFORT_DEFAULTS = {"speed_kmh": 200.0, "spectrum": "german-low", "track_seed": 0, "tracks": 8}
+
+
+def _comfort_options(args: argparse.Namespace) -> None:
+    """Fill the comfort objective's options, or refuse them with another objective (an
+    option is never silently ignored)."""
+    given = [k for k in COMFORT_DEFAULTS if getattr(args, k) is not None]
+    if given and args.objective != "comfort":
+        flags = ", ".join("--" + k.replace("_", "-") for k in given)
+        raise ConfigError(f"{flags} appl{'ies' if len(given) == 1 else 'y'} to --objective "
+                          f"comfort, not {args.objective}")
+    for key, value in COMFORT_DEFAULTS.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
 
 
 def build_config(args: argparse.Namespace):
@@ -152,6 +171,7 @@ def run(args: argparse.Namespace) -> int:
     if args.dask and args.model_file:
         raise ConfigError("--model-file cannot be used with --dask (the workers would not "
                           "have the model); register the model in a package the workers import")
+    _comfort_options(args)
     _check_size(args)
     config = build_config(args)
     config.check_step_size()

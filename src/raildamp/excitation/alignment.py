@@ -65,7 +65,11 @@ class SinusoidalAlignment:
 
     def __init__(self, *, speed_kmh: float, wavelength_m=None, frequency_hz=None,
                  amplitude: float = 0.005, window_m=TRACK_WAVELENGTH_WINDOW_M):
-        v = _positive("speed_kmh", speed_kmh, "km/h")
+        from ..parameters.speed import check_speeds_kmh
+
+        if np.ndim(speed_kmh) != 0:
+            raise ParameterError(f"speed_kmh must be one number, got {speed_kmh!r}")
+        v = float(check_speeds_kmh(speed_kmh)[0])
         amplitude = _positive("amplitude", amplitude, "m")
         lo, hi = (float(w) for w in window_m)
         if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi):

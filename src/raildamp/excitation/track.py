@@ -313,9 +313,9 @@ class TrackIrregularity:
         Variance is conserved; a wavenumber n maps to f = V·n and S_t(f) = S(n)/V
         (docs/ride-comfort.md, "At speed").
         """
-        v = float(speed_m_s)
-        if not (math.isfinite(v) and v > 0.0):
-            raise ParameterError(f"speed_m_s must be finite and > 0, got {speed_m_s!r}")
+        from ..parameters.speed import check_speeds_kmh
+
+        v = float(check_speeds_kmh(float(speed_m_s) * 3.6, what="speed_m_s × 3.6")[0]) / 3.6
         if not math.isfinite(float(offset_m)):
             raise ParameterError("offset_m must be finite")
         t = np.asarray(times_s, dtype=float)

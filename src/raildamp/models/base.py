@@ -408,10 +408,10 @@ class VehicleModel:
         if speed_m_s is None:
             raise ParameterError(f"model {self.name!r} depends on the speed (wheel–rail creep): "
                                  "give a speed (speed_kmh, --speed-kmh)")
+        from ..parameters.speed import check_speeds_kmh
+
         v = float(speed_m_s)
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"model {self.name!r}: the speed must be positive, got "
-                                 f"{v * 3.6:g} km/h")
+        check_speeds_kmh(v * 3.6, what=f"model {self.name!r}: the speed")
         return v
 
     # -- derived -------------------------------------------------------------------------

@@ -172,9 +172,9 @@ class ComfortObjective:
     def __post_init__(self) -> None:
         from ..excitation import list_spectra
 
-        v = float(self.speed_kmh)
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"speed_kmh must be positive, got {self.speed_kmh!r}")
+        from ..parameters.speed import check_speeds_kmh
+
+        v = float(check_speeds_kmh(self.speed_kmh)[0])
         object.__setattr__(self, "speed_kmh", v)
         if self.spectrum not in list_spectra():
             raise did_you_mean(self.spectrum, list_spectra(), what="track spectrum")

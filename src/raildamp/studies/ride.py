@@ -171,15 +171,9 @@ _SPERLING_BAND_HZ = (0.5, 30.0)
 
 
 def _check_speeds(speed_kmh) -> np.ndarray:
-    try:
-        v = np.atleast_1d(np.asarray(speed_kmh, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError(f"speed_kmh must be numbers, got {speed_kmh!r}") from None
-    if v.ndim != 1 or v.size == 0:
-        raise ParameterError("speed_kmh must be one speed or a 1-D list of speeds")
-    if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
-        raise ParameterError(f"speed_kmh must be finite and > 0, got {v.tolist()}")
-    return v
+    from ..parameters.speed import check_speeds_kmh
+
+    return check_speeds_kmh(speed_kmh)
 
 
 def _check_window(wavelength_min_m, wavelength_max_m) -> tuple[float, float]:

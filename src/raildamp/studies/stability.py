@@ -125,9 +125,9 @@ def parse_speed_range(text: str) -> np.ndarray:
         speeds = np.array(parts)
     if speeds.size == 0:
         raise ParameterError(f"speed range {text!r} is empty")
-    if np.any(speeds <= 0):
-        raise ParameterError(f"speeds must be positive, got {text!r}")
-    return speeds
+    from ..parameters.speed import check_speeds_kmh
+
+    return check_speeds_kmh(speeds, what="speeds")
 
 
 def stability_sweep(model, params, speeds_kmh, *, damping: str = "passive") -> StabilityResult:
@@ -137,11 +137,12 @@ def stability_sweep(model, params, speeds_kmh, *, damping: str = "passive") -> S
     if not model.speed_dependent:
         raise ParameterError(f"model {model.name!r} does not depend on the speed: its modes "
                              "are those of 'raildamp info'")
+    from ..parameters.speed import check_speeds_kmh
+
     speeds = np.asarray(speeds_kmh, dtype=float).ravel()
     if speeds.size == 0:
         raise ParameterError("no speeds to analyse")
-    if np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise ParameterError("speeds must be positive and finite")
+    speeds = check_speeds_kmh(speeds, what="speeds")
     coefficient = damper_coefficient(model, params, damping)
     lins = [model.linearise(params, coefficient, speed_m_s=v / 3.6) for v in speeds]
     n = lins[0].n_coordinates
