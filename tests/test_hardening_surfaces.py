@@ -481,3 +481,18 @@ def test_a_speed_beyond_any_railway_and_an_ignored_option_are_refused(tmp_path, 
     code, _, err = _run([*argv, *(["--out", "t"] if argv[0] == "tune" else [])])
     _refused(code, err, argv[0], message)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_default_outside_the_tuning_bounds_is_the_reference_not_the_best(tmp_path):
+    """With bounds that exclude the default, the default was reported as the best, a value
+    outside the bounds the user gave."""
+    import json
+
+    code, out, err = _run(["tune", "--law", "sh", "--optimizer", "de", "--count", "2",
+                           "--duration", "1", "--budget", "10", "--bound", "csky=1e6:1e7",
+                           "--out", str(tmp_path / "t")])
+    assert code == 0, err
+    assert "the default lies outside the bounds" in err
+    summary = json.loads((tmp_path / "t" / "summary.json").read_text())
+    assert summary["default_in_bounds"] is False and summary["best_evaluation"] > 0
+    assert 1e6 <= summary["best_parameters"]["csky"] <= 1e7

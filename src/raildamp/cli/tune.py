@@ -203,6 +203,9 @@ def run(args: argparse.Namespace) -> int:
           f"{plural(result.generations, 'generation')} "
           f"({result.stopped}), {result.wall_time_s:.1f} s in {out}", file=sys.stderr)
     unit = config.objective.unit
+    if not result.default_in_bounds:
+        print("the default lies outside the bounds: it is the reference, not a candidate",
+              file=sys.stderr)
     print(f"objective_default = {result.objective_default:.6g} {unit}\n"
           f"objective_best    = {result.objective_best:.6g} {unit} "
           f"({result.improvement_percent:+.2f} % better)")

@@ -197,6 +197,12 @@ class SearchSpace:
         return np.concatenate([v.encode(getattr(params.control, v.name))
                                for v in self.variables])
 
+    def contains(self, params: ParameterSet) -> bool:
+        """Whether ``params`` lies inside the bounds (its coordinates are not clipped)."""
+        inside = self.flat(self.decode(self.encode(params)))
+        given = self.flat(params)
+        return bool(np.allclose(inside, given, rtol=1e-9, atol=0.0))
+
     def columns(self) -> list[str]:
         """The column names of the tuned values in ``history.csv``."""
         return [c for v in self.variables for c in v.columns()]
@@ -410,6 +416,12 @@ class TuneResult:
         Every evaluation (the rows of ``history.csv``).
     selector_frequencies : dict
         The default's fc/fcn and where they came from (as in ``summary.json``).
+    best_evaluation : int
+        The evaluation that gave ``best_params`` (0: the default).
+    default_in_bounds : bool
+        Whether the default lies inside the bounds. If not, it is the reference the
+        improvement is measured against, not a candidate: the best is the best evaluation
+        inside the bounds.
     """
 
     config: TuneConfig
@@ -426,6 +438,8 @@ class TuneResult:
     history: list[dict] = field(repr=False)
     #: fc/fcn of the default and where they came from (plain dicts, as in summary.json)
     selector_frequencies: dict = field(repr=False, default_factory=dict)
+    best_evaluation: int = 0
+    default_in_bounds: bool = True
 
     @property
     def improvement_percent(self) -> float:
@@ -776,7 +790,10 @@ def _run_de(config, space, state, default, evaluate, finish_generation, save,
 def _result(config, space, state, default, resumed, out_dir) -> TuneResult:
     records = state["records"]
     ok = [r for r in records if not r["diverged"]] or records
-    best = min(ok, key=lambda r: (r["objective"], r["evaluation"]))
+    inside = space.contains(default)
+    # a default outside the bounds is the reference, not a candidate
+    candidates = [r for r in ok if inside or r["evaluation"]] or ok
+    best = min(candidates, key=lambda r: (r["objective"], r["evaluation"]))
     best_params = space.decode(best["x"]) if best["evaluation"] else default
     done = len(records) - 1
     if state["converged"]:
@@ -791,7 +808,8 @@ def _result(config, space, state, default, resumed, out_dir) -> TuneResult:
                       generations=state["generations"], stopped=stopped, resumed=resumed,
                       out_dir=out_dir, wall_time_s=state["wall_time_s"],
                       history=[_history_row(r, config.space) for r in records],
-                      selector_frequencies=state["selector_frequencies"])
+                      selector_frequencies=state["selector_frequencies"],
+                      best_evaluation=int(best["evaluation"]), default_in_bounds=inside)
 
 
 # -- outputs ---------------------------------------------------------------------------------
@@ -822,7 +840,7 @@ def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> 
 
     config, out = result.config, result.out_dir
     space = config.space
-    best_row = min(result.history, key=lambda r: (r["objective"], r["evaluation"]))
+    best_row = next(r for r in result.history if r["evaluation"] == result.best_evaluation)
     source = (f"raildamp tune: law {config.law}, objective {config.objective.name}, "
               f"optimizer {config.optimizer}, seed {config.seed}, evaluation "
               f"{best_row['evaluation']} of {result.evaluations} (config {config.config_hash()})")
@@ -837,6 +855,7 @@ def _write_outputs(result: TuneResult, state: dict, *, plot: bool, executor) -> 
         "default_parameters": space.values(result.default_params),
         "best_parameters": space.values(result.best_params),
         "best_evaluation": best_row["evaluation"],
+        "default_in_bounds": result.default_in_bounds,
         "best_generation": best_row["generation"],
         "evaluations": result.evaluations,
         "generations": result.generations,
