@@ -156,7 +156,6 @@ def get_damper(name: "str | DamperModel | None" = None, **options) -> DamperMode
 
             raise ParameterError("damper options go with a damper name, not an instance")
         return name
-    _register_builtin()
     if isinstance(name, dict):  # a spec: {"model": NAME, **options}
         spec = dict(name)
         name = spec.pop("model", None)
@@ -177,10 +176,6 @@ def get_damper(name: "str | DamperModel | None" = None, **options) -> DamperMode
     return cls(**options)
 
 
-def _register_builtin() -> None:
-    from . import bingham, bouc_wen, ideal, lag  # noqa: F401  (registration)
-
-
 def list_dampers() -> list[type[DamperModel]]:
     """The registered damper model classes, in registration order.
 
@@ -189,5 +184,4 @@ def list_dampers() -> list[type[DamperModel]]:
     list of type
         The :class:`DamperModel` subclasses, selectable by their ``name``.
     """
-    _register_builtin()
     return list(_DAMPERS.values())

@@ -532,11 +532,6 @@ def _check_registrable(model: VehicleModel, *, replace: bool) -> None:
         raise ConfigError(f"a model named {model.name!r} is already registered")
 
 
-def _ensure_builtin() -> None:
-    from . import quarter_lateral  # noqa: F401  (registers quarter-lateral)
-    from . import full_lateral, wheelset  # noqa: F401  (register full-lateral, wheelset)
-
-
 def get_model(name: str | VehicleModel | None = None) -> VehicleModel:
     """The registered model called ``name`` (default :data:`DEFAULT_MODEL`).
 
@@ -557,7 +552,6 @@ def get_model(name: str | VehicleModel | None = None) -> VehicleModel:
     """
     if isinstance(name, VehicleModel):
         return name
-    _ensure_builtin()
     key = DEFAULT_MODEL if name is None else str(name).strip().lower()
     if key not in _MODELS:
         raise did_you_mean(str(name), list(_MODELS), what="model")
@@ -572,7 +566,6 @@ def list_models() -> list[VehicleModel]:
     list of VehicleModel
         The models, in registration order.
     """
-    _ensure_builtin()
     return list(_MODELS.values())
 
 
@@ -629,7 +622,6 @@ def load_model_file(path) -> list[VehicleModel]:
         del sys.modules[name]
         raise ConfigError(f"model file {str(path)!r} defines no VehicleModel instance "
                           "(e.g. MODEL = MyModel())")
-    _ensure_builtin()
     try:
         for model in found:  # all of them, before any is registered
             _check_registrable(model, replace=True)

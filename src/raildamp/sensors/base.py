@@ -136,8 +136,6 @@ def get_sensors(name: "str | SensorChain | None" = None, **options) -> SensorCha
     """
     if isinstance(name, SensorChain):
         return name
-    from . import perfect, typical  # noqa: F401  (registration)
-
     key = DEFAULT_SENSORS if name is None else str(name).strip().lower()
     if key not in _SENSORS:
         raise did_you_mean(str(name), list(_SENSORS), what="sensor chain")
@@ -157,6 +155,4 @@ def list_sensors() -> list[type]:
     list of type
         The :class:`SensorChain` subclasses, selectable by their ``name``.
     """
-    from . import perfect, typical  # noqa: F401
-
     return list(_SENSORS.values())

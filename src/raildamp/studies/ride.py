@@ -49,6 +49,7 @@ from ..metrics.comfort_stream import StreamingComfort
 from ..parameters import ParameterSet
 from .positions import floor_positions, yaw_output
 from .selector import resolve_selector_frequencies, selector_records_dict
+from .stability import speed_stability
 
 __all__ = [
     "RIDE_COLUMNS",
@@ -126,40 +127,6 @@ def _describe_column(name: str) -> str:
         if match:
             return text.replace("<pos>", match.group(1)) if match.groups() else text
     return ""
-
-
-def speed_stability(model, params: ParameterSet, speeds_kmh) -> list[dict]:
-    """Per speed, the least damped mode of the model's linearisation with every damper at
-    ``cmin``, at the passive ``cs`` and at ``cmax``.
-
-    Returns
-    -------
-    list of dict
-        One per speed: ``speed_kmh``, ``stable`` (every damping ratio > 0 at the three
-        coefficients), and of the least damped mode found: ``mode`` (its dominant
-        coordinate), ``frequency_hz``, ``damping_ratio`` and ``damping`` (``"cmin"``,
-        ``"cs"`` or ``"cmax"``, the coefficient it was found at).
-    """
-    from ..models import get_model
-
-    m = get_model(model)
-    m = getattr(m, "for_parameters", lambda p: m)(params)  # the variant the set asks for
-    passive = getattr(m, "passive_damping", None)
-    cs = passive(params) if passive is not None else params.vehicle.secondary_damping
-    coefficients = (("cmin", params.damper.cmin), ("cs", cs), ("cmax", params.damper.cmax))
-    out = []
-    for v in np.atleast_1d(np.asarray(speeds_kmh, dtype=float)):
-        worst = None
-        for label, c in coefficients:
-            modes = m.linearise(params, c, speed_m_s=float(v) / 3.6).modes()
-            for mode in modes:
-                if worst is None or mode.damping_ratio < worst[1].damping_ratio:
-                    worst = (label, mode)
-        label, mode = worst
-        out.append({"speed_kmh": float(v), "stable": bool(mode.damping_ratio > 0.0),
-                    "mode": mode.dominant, "frequency_hz": mode.frequency_hz,
-                    "damping_ratio": mode.damping_ratio, "damping": label})
-    return out
 
 
 _MIN_FS_HZ = 200.0  # W_d band limit f2 = 100 Hz must lie below Nyquist

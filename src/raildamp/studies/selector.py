@@ -51,6 +51,7 @@ from ..control import ControlLaw, get_law
 from ..errors import ParameterError, RaildampError
 from ..models import QuarterLateralModel
 from ..parameters import DamperLimits, LawParameters, ParameterSet, VehicleParameters
+from .stability import speed_stability
 
 __all__ = ["SelectorProtocol", "AlignmentSelectorProtocol", "SelectorFrequency",
            "SELECTOR_PROTOCOL", "ALIGNMENT_SELECTOR_PROTOCOL",
@@ -431,8 +432,6 @@ def _refuse_unstable(model, params: ParameterSet, speed_kmh: float, names: str,
                      flags: str) -> None:
     """Refuse a speed above the linear critical speed: its sweep diverges, so it has no
     crossover."""
-    from .ride import speed_stability
-
     st = speed_stability(model, params, [speed_kmh])[0]
     if not st["stable"]:
         raise ParameterError(

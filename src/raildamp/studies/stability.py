@@ -20,9 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, did_you_mean
+from ..parameters import ParameterSet
 
 __all__ = ["StabilityResult", "stability_sweep", "DAMPING_SETTINGS", "damper_coefficient",
-           "STABILITY_COLUMNS", "parse_speed_range", "summary_line"]
+           "STABILITY_COLUMNS", "parse_speed_range", "summary_line", "speed_stability"]
 
 #: The columns of ``raildamp stability --out`` (docs/outputs.md).
 STABILITY_COLUMNS = ("speed_kmh", "mode", "frequency_hz", "damping_ratio")
@@ -198,3 +199,37 @@ def summary_line(result: StabilityResult, model_name: str) -> str:
                 f"{result.least_mode[0]} at {lo:g} km/h), {at}")
     return (f"{model_name}: no linear critical speed in {lo:g}–{hi:g} km/h (least damping "
             f"ratio {result.least_damping_ratio.min():.4g}), {at}")
+
+
+def speed_stability(model, params: ParameterSet, speeds_kmh) -> list[dict]:
+    """Per speed, the least damped mode of the model's linearisation with every damper at
+    ``cmin``, at the passive ``cs`` and at ``cmax``.
+
+    Returns
+    -------
+    list of dict
+        One per speed: ``speed_kmh``, ``stable`` (every damping ratio > 0 at the three
+        coefficients), and of the least damped mode found: ``mode`` (its dominant
+        coordinate), ``frequency_hz``, ``damping_ratio`` and ``damping`` (``"cmin"``,
+        ``"cs"`` or ``"cmax"``, the coefficient it was found at).
+    """
+    from ..models import get_model
+
+    m = get_model(model)
+    m = getattr(m, "for_parameters", lambda p: m)(params)  # the variant the set asks for
+    passive = getattr(m, "passive_damping", None)
+    cs = passive(params) if passive is not None else params.vehicle.secondary_damping
+    coefficients = (("cmin", params.damper.cmin), ("cs", cs), ("cmax", params.damper.cmax))
+    out = []
+    for v in np.atleast_1d(np.asarray(speeds_kmh, dtype=float)):
+        worst = None
+        for label, c in coefficients:
+            modes = m.linearise(params, c, speed_m_s=float(v) / 3.6).modes()
+            for mode in modes:
+                if worst is None or mode.damping_ratio < worst[1].damping_ratio:
+                    worst = (label, mode)
+        label, mode = worst
+        out.append({"speed_kmh": float(v), "stable": bool(mode.damping_ratio > 0.0),
+                    "mode": mode.dominant, "frequency_hz": mode.frequency_hz,
+                    "damping_ratio": mode.damping_ratio, "damping": label})
+    return out

@@ -25,6 +25,7 @@ from ..parameters import ParameterSet
 from ..simulate import SimulationResult, simulate
 from .positions import floor_signal_names, yaw_signal_name
 from .selector import SelectorFrequency, resolve_selector_frequencies, selector_records_dict
+from .stability import speed_stability
 
 __all__ = ["SweepResult", "run_sweep", "position_metrics", "POSITION_COLUMN_DESCRIPTIONS"]
 
@@ -233,8 +234,6 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
 def _refuse_unstable(model, params: ParameterSet, speed_kmh: float, allow: bool) -> None:
     """A sweep at a speed where the linearised vehicle has a growing mode is refused."""
     from ..models import get_model
-    from .ride import speed_stability
-
     m = get_model(model)
     if allow or not m.speed_dependent:
         return
