@@ -114,7 +114,7 @@ def test_the_cycle_finder_finds_a_cycle():
 def test_the_package_has_no_import_cycle():
     graph = import_graph()
     assert "raildamp.models.base" in graph and "raildamp.dampers.base" in graph
-    assert "raildamp.models.base" in graph["raildamp.dampers.base"]  # edges are seen
+    assert "raildamp.signals" in graph["raildamp.dampers.base"]  # edges are seen
     found = cycles(graph)
     assert found == [], "import cycles: " + "; ".join(" <-> ".join(c) for c in found)
 
@@ -126,3 +126,12 @@ def test_a_registry_imports_none_of_its_members():
                              ("sensors", ("perfect", "typical"))):
         reached = graph[f"raildamp.{package}.base"]
         assert not {f"raildamp.{package}.{m}" for m in members} & reached, package
+
+
+def test_dampers_and_sensors_take_the_shared_vocabulary_from_below_the_models():
+    """``Signal`` lives in ``raildamp.signals``: a damper or a sensor chain imports nothing
+    of the models for it (it came from ``models/base.py``, a back-arrow)."""
+    graph = import_graph()
+    for module, targets in graph.items():
+        if module.startswith(("raildamp.dampers", "raildamp.sensors")):
+            assert not {t for t in targets if t.startswith("raildamp.models")}, module

@@ -32,7 +32,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import UnknownNameError, did_you_mean
-from ..models.base import Signal
+from ..signals import Signal
 
 __all__ = ["DamperModel", "register_damper", "get_damper", "list_dampers", "DEFAULT_DAMPER"]
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from .._jit import jit
 from ..errors import ParameterError
-from ..models.base import Signal
+from ..signals import Signal
 from .base import register_damper
 from .commanded import REFERENCE_VELOCITY_M_S, CommandedDamper
 from .inverse import direct_command

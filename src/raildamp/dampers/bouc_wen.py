@@ -82,7 +82,7 @@ import numpy as np
 
 from .._jit import jit
 from ..errors import StepSizeError
-from ..models.base import Signal
+from ..signals import Signal
 from .base import register_damper
 from .commanded import CommandedDamper
 from .inverse import direct_command

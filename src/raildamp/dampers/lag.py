@@ -8,7 +8,7 @@ import numpy as np
 
 from .._jit import jit
 from ..errors import ParameterError
-from ..models.base import Signal
+from ..signals import Signal
 from .base import DamperModel, register_damper
 
 

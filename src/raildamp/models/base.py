@@ -49,6 +49,7 @@ import numpy as np
 
 from .._jit import is_compiled
 from ..errors import ConfigError, ParameterError, did_you_mean
+from ..signals import Signal as Signal  # the shared vocabulary, re-exported
 from .checks import check_model_numbers
 
 __all__ = ["Signal", "TrackInput", "DamperSite", "Mode", "LinearModel", "VehicleModel",
@@ -56,25 +57,6 @@ __all__ = ["Signal", "TrackInput", "DamperSite", "Mode", "LinearModel", "Vehicle
 
 #: The model every command uses unless told otherwise.
 DEFAULT_MODEL = "quarter-lateral"
-
-
-@dataclass(frozen=True)
-class Signal:
-    """A named quantity with its SI unit (a state, an output or a measurement).
-
-    Attributes
-    ----------
-    name : str
-        Column name, with a unit suffix (``y1_m``, ``v1_m_s``).
-    unit : str
-        SI unit (``m``, ``m/s``, ``rad``).
-    description : str
-        What it is, in words.
-    """
-
-    name: str
-    unit: str
-    description: str = ""
 
 
 @dataclass(frozen=True)
