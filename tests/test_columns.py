@@ -85,3 +85,18 @@ def test_stacked_results_keep_their_outputs():
     both = concat_rows([a, b])
     assert both.signals == a.signals and both.layout == a.layout
     np.testing.assert_array_equal(both.signal_rms("y2_m")[1], b.signal_rms("y2_m")[0])
+
+
+def test_a_study_sizes_its_history_batches_without_the_engine_s_private_constants():
+    """``studies/objectives.py`` asks the engine (``controller_history_bytes``) what a row's
+    histories cost, instead of importing the kernel's lane and history constants."""
+    from pathlib import Path
+
+    from raildamp.simulate import _kernel as K
+    from raildamp.simulate.limits import controller_history_bytes
+
+    assert controller_history_bytes(1, 10) == 8.0 * K.LANES * 10 * K.N_HIST  # one padded block
+    assert controller_history_bytes(K.LANES + 1, 10) == 2 * controller_history_bytes(1, 10)
+    source = (Path(__file__).resolve().parents[1] / "src" / "raildamp" / "studies"
+              / "objectives.py").read_text()
+    assert "_kernel" not in source

@@ -16,7 +16,8 @@ import os
 from ..errors import SizeError
 
 __all__ = ["MAX_SCENARIO_STEPS", "memory_limit_bytes", "check_size", "format_bytes",
-           "sweep_bytes", "history_bytes", "track_bytes", "BYTES_PER_OUTPUT_ROW"]
+           "sweep_bytes", "history_bytes", "controller_history_bytes", "track_bytes",
+           "BYTES_PER_OUTPUT_ROW"]
 
 #: Scenario-steps above which a run is refused without ``--force`` (the engine does about
 #: 2.5e8 scenario-steps per second on two cores, see README "Speed": about seven minutes).
@@ -54,6 +55,16 @@ def sweep_bytes(n_scenarios: int) -> float:
 def history_bytes(n_scenarios: int, n_samples: int, n_signals: int = 8) -> float:
     """Memory of recorded histories (or sampled inputs) of ``n_samples`` values each."""
     return 8.0 * n_scenarios * n_samples * n_signals
+
+
+def controller_history_bytes(n_cases: int, n_samples: int) -> float:
+    """Memory of the histories one controller's row of a run records: ``n_cases`` cases of
+    ``n_samples`` samples each, as the engine lays them out (its cases padded to whole
+    blocks of lanes, every history signal of the quarter path's layout). For the studies
+    that split their rows into batches of bounded memory."""
+    from ._kernel import LANES, N_HIST  # the engine's own layout stays in the engine
+
+    return 8.0 * (-(-int(n_cases) // LANES) * LANES) * int(n_samples) * N_HIST
 
 
 def track_bytes(n_points: int, n_components: int) -> float:

@@ -314,7 +314,7 @@ def evaluate_parameter_sets(law: str, param_sets: Sequence, objective, sim: dict
     not change any number.
     """
     from ..simulate import Controller, simulate
-    from ..simulate._kernel import LANES, N_HIST
+    from ..simulate.limits import controller_history_bytes
 
     sim = simulation_settings(**{k: sim[k] for k in _SIM_KEYS if k in sim})
     excitation = objective.excitation(duration=sim["duration"], dt=sim["dt"])
@@ -323,7 +323,7 @@ def evaluate_parameter_sets(law: str, param_sets: Sequence, objective, sim: dict
     rows_per_batch = n
     if objective.history_every:
         n_hist = int(round(sim["duration"] / sim["dt"])) // objective.history_every
-        per_row = -(-excitation.n_cases // LANES) * LANES * n_hist * N_HIST * 8
+        per_row = controller_history_bytes(excitation.n_cases, n_hist)
         rows_per_batch = max(1, int(HISTORY_BYTES_PER_BATCH // per_row))
     values = np.empty(n)
     diverged = np.zeros(n, dtype=bool)
