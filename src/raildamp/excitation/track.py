@@ -315,7 +315,8 @@ class TrackIrregularity:
         """
         from ..parameters.speed import check_speeds_kmh
 
-        v = float(check_speeds_kmh(float(speed_m_s) * 3.6, what="speed_m_s × 3.6")[0]) / 3.6
+        v = float(speed_m_s)  # checked in km/h, kept as given (a round trip would round it)
+        check_speeds_kmh(v * 3.6, what="speed_m_s × 3.6")
         if not math.isfinite(float(offset_m)):
             raise ParameterError("offset_m must be finite")
         t = np.asarray(times_s, dtype=float)
