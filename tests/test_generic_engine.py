@@ -98,6 +98,7 @@ def test_the_generic_kernel_s_sine_rotations_equal_the_sine_at_the_stage_times()
     ``SINE_RESYNC_STEPS`` global steps, equal :func:`excite` at each step's start, middle
     and end, each input delayed by its own τ, to rounding; a run started at any step
     continues the same rotations."""
+    from raildamp._jit import rebind
     from raildamp.excitation.base import EXC_SINE
     from raildamp.simulate import _generic as G
 
@@ -106,14 +107,21 @@ def test_the_generic_kernel_s_sine_rotations_equal_the_sine_at_the_stage_times()
     delays = np.array([0.0, 0.0123, 0.3])
     omega = 2 * math.pi * e[1]
     rot_c, rot_s = math.cos(omega * half), math.sin(omega * half)
-    rows = np.zeros((8, 3))
-    su, cu = np.zeros(3), np.zeros(3)
+    # the engine's lane form on a one-lane buffer with these rows
+    at = dict(R_U0=0, R_UD0=3, R_UM=6, R_UDM=9, R_U=12, R_UD=15, R_SIN=18, R_COS=21,
+              R_OMEGA=24, R_ROT_C=25, R_ROT_S=26, R_AW=27)
+    sine_inputs = rebind(G._sine_inputs_template, "sine_inputs_one_lane", NIN=3, LANES=1, **at)
+    w = np.zeros(28)
+    w[at["R_OMEGA"]], w[at["R_ROT_C"]], w[at["R_ROT_S"]] = omega, rot_c, rot_s
+    su, cu = w[18:21], w[21:24]  # views: the rotations advance them in place
+    rows = [w[o:o + 3] for o in range(0, 18, 3)]
     none = np.zeros((1, 2))
     worst = 0.0
     for kg in range(1000, 1100):  # across a resync (1024)
         if kg == 1000 or kg % K.SINE_RESYNC_STEPS == 0:
             G._sine_sync(e, delays, kg, dt, rot_c, rot_s, su, cu)
-        aw = G._sine_inputs(omega, rot_c, rot_s, su, cu, *rows[:6])
+        sine_inputs(w, 1)
+        aw = w[at["R_AW"]]
         t = kg * dt
         for i, tau in enumerate(delays):
             for (y, yd), ts in zip(((rows[0], rows[1]), (rows[2], rows[3]), (rows[4], rows[5])),

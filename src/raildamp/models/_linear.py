@@ -45,6 +45,7 @@ __all__ = ["LinearSystem", "LinearVehicleModel", "Pattern", "generated_source",
 
 _HEADER = 6
 _SOURCES = ("q", "qd", "qdd", "u", "ud", "force")
+_N_BLOCKS = 3 * len(_SOURCES)  #: blocks of triples in a packed row (three sections)
 
 
 @dataclass
@@ -275,6 +276,63 @@ def generated_source(pattern: Pattern) -> str:
     return "\n".join(lines)
 
 
+#: The row-offset arguments of each lane form, by source (module docstring of
+#: :func:`lane_source`).
+_LANE_ARGS = {"accelerations": ("oq", "oqd", "ou", "oud", "of", "op", "oout"),
+              "outputs": ("oq", "oqd", "oqdd", "ou", "oud", "of", "op", "oout"),
+              "measurements": ("oq", "oqd", "oqdd", "ou", "oud", "op", "oout")}
+_LANE_OFFSET = {"q": "oq", "qd": "oqd", "qdd": "oqdd", "u": "ou", "ud": "oud", "force": "of"}
+
+
+def lane_source(pattern: Pattern, n_coordinates: int) -> str:
+    """Python source of the lane forms of a pattern's sums, for the engine's block buffer
+    (row ``r`` of lane ``l`` at ``w[r·lanes + l]``): ``accelerations(w, lanes, l, oq, oqd,
+    ou, oud, of, op, oout)``, ``outputs(w, lanes, l, oq, oqd, oqdd, ou, oud, of, op,
+    oout)``, ``measurements(w, lanes, l, oq, oqd, oqdd, ou, oud, op, oout)`` and
+    ``damper_measurements(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om)``, each ``o*`` the
+    first row of a vector (``ogr + j·nq + i`` holds ``R[j, i]``). They are the sums of
+    :func:`generated_source` in the same order, without the terms outside the pattern:
+    the engine runs them on the blocks whose every row has none (:func:`only_pattern`)."""
+    def at(offset: str, index: int) -> str:
+        return f"w[({offset} + {index}) * lanes + l]"
+
+    lines = []
+    offset = _HEADER
+    for section, rows in zip(_SECTIONS, pattern.sections):
+        lines.append(f"def {section}(w, lanes, l, {', '.join(_LANE_ARGS[section])}):")
+        for i, terms in enumerate(rows):
+            expr = " + ".join(f"{at('op', offset + k)} * {at(_LANE_OFFSET[name], col)}"
+                              for k, (name, col) in enumerate(terms)) or "0.0"
+            offset += len(terms)
+            lines.append(f"    {at('oout', i)} = {expr}")
+        lines += ["    return None", ""]
+    lines.append("def damper_measurements(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om):")
+    for j in range(len(pattern.geometry[0])):
+        for k, (g, v) in enumerate((("ogr", "oq"), ("ogr", "oqd"), ("ogb", "oqd"),
+                                    ("ogb", "oqh"))):
+            cols = pattern.geometry[0 if g == "ogr" else 1][j]
+            expr = " + ".join(f"{at(g, j * n_coordinates + c)} * {at(v, c)}"
+                              for c in cols) or "0.0"
+            lines.append(f"    {at('om', 4 * j + k)} = {expr}")
+    lines += ["    return None", ""]
+    return "\n".join(lines)
+
+
+@jit(forceinline=True)
+def only_pattern(p):
+    """True when the packed row ``p`` has no term outside its model's pattern (every block
+    of triples empty) and its damper rows fit the pattern: the lane forms
+    (:func:`lane_source`) then give what the full functions do."""
+    if p[_HEADER - 1] == 0.0:
+        return False
+    o = int(p[0])
+    for _ in range(_N_BLOCKS):
+        if p[o] != 0.0:
+            return False
+        o += 1
+    return True
+
+
 @jit(forceinline=True)
 def _dense_dot(g, j, v):
     """``g[j]·v`` (row ``j`` of a geometry matrix times a vector)."""
@@ -295,11 +353,12 @@ def dense_damper_measurements(q, qd, qh, gr, gb, m):
         m[4 * j + 3] = _dense_dot(gb, j, qh)
 
 
-def _generate(pattern: Pattern, tag: str) -> tuple[dict, str]:
-    """The compiled functions of a pattern and a key naming them (a hash of their source:
-    kernels built from them are cached on disk under it)."""
+def _generate(pattern: Pattern, tag: str, n_coordinates: int) -> tuple[dict, str]:
+    """The compiled functions of a pattern (and their lane forms) and a key naming them (a
+    hash of their source: kernels built from them are cached on disk under it)."""
     source = generated_source(pattern)
-    key = hashlib.sha256(source.encode()).hexdigest()[:12]
+    lane_code = lane_source(pattern, n_coordinates)
+    key = hashlib.sha256((source + lane_code).encode()).hexdigest()[:12]
     namespace = {"add_accelerations": add_accelerations, "add_outputs": add_outputs,
                  "add_measurements": add_measurements,
                  "dense_damper_measurements": dense_damper_measurements}
@@ -311,6 +370,13 @@ def _generate(pattern: Pattern, tag: str) -> tuple[dict, str]:
         py.__qualname__ = py.__name__ = f"linear_{section}_{key}"
         # inlined into the engine's kernel, which is what is cached (under the key)
         funcs[section] = jit(py, cache=False, forceinline=True, _nrt=False)
+    if pattern.n_terms():  # the lane forms (an empty pattern has none: all triples)
+        lanes: dict = {}
+        exec(compile(lane_code, f"<raildamp linear model lanes {tag} {key}>", "exec"), lanes)
+        for section in _SECTIONS + ("damper_measurements",):
+            py = lanes[section]
+            py.__qualname__ = py.__name__ = f"linear_{section}_lanes_{key}"
+            funcs[f"{section}_lanes"] = jit(py, cache=False, forceinline=True, _nrt=False)
     return funcs, key
 
 
@@ -351,8 +417,8 @@ class LinearVehicleModel(VehicleModel):
 
     def _compiled(self) -> dict:
         if "_functions" not in self.__dict__:
-            self._functions, self.kernel_key = _generate(self.pattern(),
-                                                         f"{self.name}{self.variant}")
+            self._functions, self.kernel_key = _generate(
+                self.pattern(), f"{self.name}{self.variant}", len(self.coordinates))
         return self._functions
 
     @property
@@ -375,6 +441,17 @@ class LinearVehicleModel(VehicleModel):
         """``damper_measurements(q, qd, qh, p, gr, gb, m)``: ``(d, vr, v_body, a_body)`` per
         damper, as the engine's dense rows give them, over the pattern's columns."""
         return self._compiled()["damper_measurements"]
+
+    def lane_functions(self) -> dict | None:
+        """The lane forms of the pattern's sums (:func:`lane_source`) and their guard
+        ``only_pattern(p)``, which the engine vectorises across a block's lanes; None for
+        an empty pattern."""
+        funcs = self._compiled()
+        if "accelerations_lanes" not in funcs:
+            return None
+        out = {name: funcs[f"{name}_lanes"] for name in _SECTIONS + ("damper_measurements",)}
+        out["only_pattern"] = only_pattern
+        return out
 
     def pack(self, params) -> np.ndarray:
         return self.pack_at_speed(params, None)

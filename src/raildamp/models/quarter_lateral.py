@@ -158,6 +158,27 @@ def quarter_outputs(q, qd, qdd, u, ud, force, p, out):
     out[5] = u[0]
 
 
+@jit(forceinline=True, _nrt=False)
+def quarter_accelerations_lanes(w, lanes, l, oq, oqd, ou, oud, of, op, oout):
+    """:func:`quarter_accelerations` on lane ``l`` of the engine's block buffer (row ``r``
+    at ``w[r·lanes + l]``; ``o*`` the first row of each vector), the same arithmetic."""
+    f = w[(op + 2) * lanes + l] * (w[oq * lanes + l] - w[(oq + 1) * lanes + l]) + w[of * lanes + l]
+    w[oout * lanes + l] = -f / w[op * lanes + l]
+    w[(oout + 1) * lanes + l] = (f - w[(op + 3) * lanes + l] * (
+        w[(oq + 1) * lanes + l] - w[ou * lanes + l])) / w[(op + 1) * lanes + l]
+
+
+@jit(forceinline=True, _nrt=False)
+def quarter_outputs_lanes(w, lanes, l, oq, oqd, oqdd, ou, oud, of, op, oout):
+    """:func:`quarter_outputs` on lane ``l`` of the engine's block buffer."""
+    w[oout * lanes + l] = w[oq * lanes + l]
+    w[(oout + 1) * lanes + l] = w[oqd * lanes + l]
+    w[(oout + 2) * lanes + l] = w[oqdd * lanes + l]
+    w[(oout + 3) * lanes + l] = w[(oq + 1) * lanes + l]
+    w[(oout + 4) * lanes + l] = w[(oqd + 1) * lanes + l]
+    w[(oout + 5) * lanes + l] = w[ou * lanes + l]
+
+
 class QuarterLateral(VehicleModel):
     """The 2-DOF lateral quarter vehicle of Shiao & Huynh (2024), Eq. 1 and Table 1.
 
@@ -184,6 +205,11 @@ class QuarterLateral(VehicleModel):
     accelerations = staticmethod(quarter_accelerations)
     outputs = staticmethod(quarter_outputs)
     builtin = True
+
+    def lane_functions(self) -> dict:
+        """The lane forms of the equations, which the engine vectorises across a block's
+        lanes (the same arithmetic as :attr:`accelerations` and :attr:`outputs`)."""
+        return {"accelerations": quarter_accelerations_lanes, "outputs": quarter_outputs_lanes}
 
     def pack(self, params) -> np.ndarray:
         """``[m_c, m_b, k_s, k_p]`` (SI units)."""

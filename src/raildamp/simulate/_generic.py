@@ -44,7 +44,6 @@ import numba
 from ..excitation.base import EXC_CHIRP, EXC_SINE
 from .._jit import jit, rebind
 from .._jit_cache import describe_kernel
-from ..models._linear import _dense_dot, dense_damper_measurements
 from . import _kernel as K
 from . import columns as C  # the output columns (one layout for every kernel)
 from .columns import (
@@ -55,6 +54,10 @@ from .columns import (
 
 def _placeholder(*args):  # pragma: no cover - rebound per combination
     return 0.0
+
+
+#: Scenarios a block advances in lock-step (8 doubles fill an AVX-512 register).
+LANES = 8
 
 
 # -- globals rebound per combination (see build) ----------------------------------------------
@@ -144,17 +147,32 @@ def _sample_without_commands(m, z, iz, mem, p, step, cmd):
     USER_SAMPLE(m, z, iz, mem, p, step)
 
 
-@jit(forceinline=True, _nrt=False)
-def _stage_state(q, qd, z, v, a, dz, h, v_keep, sq, sqd, sz):
-    """The next stage's state ``x + h·k``: ``q + h·v``, ``q̇ + h·a``, ``z + h·ż``; the rate
-    ``v`` used is kept in ``v_keep`` (``v`` may be ``sqd`` itself: read before written)."""
-    for i in range(q.shape[0]):
-        vi = v[i]
-        v_keep[i] = vi
-        sq[i] = q[i] + h * vi
-        sqd[i] = qd[i] + h * a[i]
-    for i in range(z.shape[0]):
-        sz[i] = z[i] + h * dz[i]
+@jit(inline="always", _nrt=False)
+def _v(w, row, n, lane):
+    """Lane ``lane``'s view of ``n`` rows of the block buffer from ``row`` (what a scalar
+    function of a model, damper, sensor chain or law is given)."""
+    return w[row * LANES + lane:(row + n) * LANES:LANES]
+
+
+@jit(inline="always", _nrt=False)
+def _to_end(w, row, lane):
+    """Lane ``lane``'s view of every row from ``row`` to the buffer's end."""
+    return w[row * LANES + lane::LANES]
+
+
+def _stage_state_template(w, nl, ov, oa, odz, h, okeep):
+    """The next stage's state ``x + h·k`` of lanes ``0:nl``: ``q + h·v``, ``q̇ + h·a``,
+    ``z + h·ż`` into the stage rows; the rate ``v`` used is kept in row ``okeep`` (``v``
+    may be the stage's ``q̇`` itself: read before written)."""
+    for i in range(NQ):
+        for l in range(nl):
+            vi = w[(ov + i) * LANES + l]
+            w[(okeep + i) * LANES + l] = vi
+            w[(R_SQ + i) * LANES + l] = w[(R_Q + i) * LANES + l] + h * vi
+            w[(R_SQD + i) * LANES + l] = w[(R_QD + i) * LANES + l] + h * w[(oa + i) * LANES + l]
+    for i in range(NZ):
+        for l in range(nl):
+            w[(R_SZ + i) * LANES + l] = w[(R_Z + i) * LANES + l] + h * w[(odz + i) * LANES + l]
 
 
 @jit(forceinline=True, _nrt=False)
@@ -174,27 +192,26 @@ def _sine_sync(e, delays, kg, dt, rot_c, rot_s, sin_u, cos_u):
         cos_u[i] = co
 
 
-@jit(forceinline=True, _nrt=False)
-def _sine_inputs(omega, rot_c, rot_s, sin_u, cos_u, u0, ud0, um, udm, u, ud):
+def _sine_inputs_template(w, nl):
     """A sine's inputs at the step's start, middle and end (as :func:`excite` gives them)
-    from ``A·sin``, ``A·cos`` at its start, which are advanced to its end; returns input
-    0's acceleration at the end."""
-    aw = 0.0
-    for i in range(sin_u.shape[0]):
-        s = sin_u[i]
-        co = cos_u[i]
-        se, ce, sm, cm = K._rotate(s, co, rot_c, rot_s)
-        u0[i] = s
-        ud0[i] = omega * co
-        um[i] = sm
-        udm[i] = omega * cm
-        u[i] = se
-        ud[i] = omega * ce
-        if i == 0:
-            aw = -omega * omega * se
-        sin_u[i] = se
-        cos_u[i] = ce
-    return aw
+    from ``A·sin``, ``A·cos`` at its start, which are advanced to its end; input 0's
+    acceleration at the end into row ``R_AW``."""
+    for i in range(NIN):
+        for l in range(nl):
+            omega = w[R_OMEGA * LANES + l]
+            s = w[(R_SIN + i) * LANES + l]
+            co = w[(R_COS + i) * LANES + l]
+            se, ce, sm, cm = K._rotate(s, co, w[R_ROT_C * LANES + l], w[R_ROT_S * LANES + l])
+            w[(R_U0 + i) * LANES + l] = s
+            w[(R_UD0 + i) * LANES + l] = omega * co
+            w[(R_UM + i) * LANES + l] = sm
+            w[(R_UDM + i) * LANES + l] = omega * cm
+            w[(R_U + i) * LANES + l] = se
+            w[(R_UD + i) * LANES + l] = omega * ce
+            if i == 0:
+                w[R_AW * LANES + l] = -omega * omega * se
+            w[(R_SIN + i) * LANES + l] = se
+            w[(R_COS + i) * LANES + l] = ce
 
 
 def _inputs_template(kind, e, inputs, row, delays, t, t_local, inv_half, u, ud):
@@ -210,198 +227,313 @@ def _inputs_template(kind, e, inputs, row, delays, t, t_local, inv_half, u, ud):
     return aw
 
 
-def _geometry_template(q, qd, qh, pm, gr, gb, m):
-    """``(d, vr, v_body, a_body)`` per damper from the geometry rows (a model may give its
-    own, equal, ``damper_measurements``)."""
-    dense_damper_measurements(q, qd, qh, gr, gb, m)
+# -- a model's functions on a lane of the block buffer: the model's own lane forms (a linear
+# model's sums, vectorised across the lanes), or its scalar functions on the lane's views
+def _accel_adapter(w, lanes, l, oq, oqd, ou, oud, of, op, oout):
+    """``accelerations`` of a scalar model on lane ``l``."""
+    ACCEL(_v(w, oq, NQ, l), _v(w, oqd, NQ, l), _v(w, ou, NIN, l), _v(w, oud, NIN, l),
+          _v(w, of, ND, l), _to_end(w, op, l), _v(w, oout, NQ, l))
 
 
-def _true_template(q, qd, qh, u, ud, pm, gr, gb, mx, m):
-    """The true measurement vector: ``(d, vr, v_body, a_body)`` per damper, then the
-    model's extra measurements, then (for a chain with ``needs_relative_acceleration``)
-    each damper's held relative acceleration ``R_j·q̈`` (the law never sees these)."""
-    GEOMETRY(q, qd, qh, pm, gr, gb, m)
+def _outputs_adapter(w, lanes, l, oq, oqd, oqdd, ou, oud, of, op, oout):
+    """``outputs`` of a scalar model on lane ``l``."""
+    OUTPUTS(_v(w, oq, NQ, l), _v(w, oqd, NQ, l), _v(w, oqdd, NQ, l), _v(w, ou, NIN, l),
+            _v(w, oud, NIN, l), _v(w, of, ND, l), _to_end(w, op, l), _v(w, oout, NOUT, l))
+
+
+def _measure_adapter(w, lanes, l, oq, oqd, oqdd, ou, oud, op, oout):
+    """``measurements`` of a scalar model on lane ``l``."""
+    MEASURE(_v(w, oq, NQ, l), _v(w, oqd, NQ, l), _v(w, oqdd, NQ, l), _v(w, ou, NIN, l),
+            _v(w, oud, NIN, l), _to_end(w, op, l), _v(w, oout, max(1, NMX), l))
+
+
+def _dense_geometry_template(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om):
+    """``(d, vr, v_body, a_body)`` per damper from every column of the geometry rows (row
+    ``ogr + j·NQ + i`` holds ``R[j, i]``), on lane ``l``."""
+    for j in range(ND):
+        d = 0.0
+        vr = 0.0
+        vb = 0.0
+        ab = 0.0
+        for i in range(NQ):
+            g = w[(ogr + j * NQ + i) * lanes + l]
+            h = w[(ogb + j * NQ + i) * lanes + l]
+            d += g * w[(oq + i) * lanes + l]
+            vr += g * w[(oqd + i) * lanes + l]
+            vb += h * w[(oqd + i) * lanes + l]
+            ab += h * w[(oqh + i) * lanes + l]
+        w[(om + 4 * j) * lanes + l] = d
+        w[(om + 4 * j + 1) * lanes + l] = vr
+        w[(om + 4 * j + 2) * lanes + l] = vb
+        w[(om + 4 * j + 3) * lanes + l] = ab
+
+
+def _true_template(w, l, oq, oqd, ou, oud):
+    """The true measurement vector of lane ``l`` into rows ``R_M``: ``(d, vr, v_body,
+    a_body)`` per damper, then the model's extra measurements, then (for a chain with
+    ``needs_relative_acceleration``) each damper's held relative acceleration ``R_j·q̈``
+    (the law never sees these)."""
+    GEOMETRY(w, LANES, l, oq, oqd, R_QH, R_PM, R_GR, R_GB, R_M)
     if NMX > 0:
-        MEASURE(q, qd, qh, u, ud, pm, mx)
+        MEASURE(w, LANES, l, oq, oqd, R_QH, ou, oud, R_PM, R_MX)
         for i in range(NMX):
-            m[4 * ND + i] = mx[i]
+            w[(R_M + 4 * ND + i) * LANES + l] = w[(R_MX + i) * LANES + l]
     if NRA > 0:
         for j in range(ND):
-            m[4 * ND + NMX + j] = _dense_dot(gr, j, qh)
+            s = 0.0
+            for i in range(NQ):
+                s += w[(R_GR + j * NQ + i) * LANES + l] * w[(R_QH + i) * LANES + l]
+            w[(R_M + 4 * ND + NMX + j) * LANES + l] = s
 
 
-def _laws_template(z, m, mm, pl, ps, mem, c):
-    """The coefficients every damper's law sets from the measured vector."""
-    SMEASURE(m, z, ND * NZD, mem, ps, mm)
+def _laws_template(w, l, oz, pl, ps, mem, oc):
+    """The coefficients every damper's law sets on lane ``l`` from the measured vector,
+    into rows ``oc``."""
+    SMEASURE(_v(w, R_M, NMT, l), _v(w, oz, NZ, l), ND * NZD, mem, ps, _v(w, R_MM, NM, l))
     if VECTOR:
-        VLAW(mm, pl, c)
+        c = _v(w, oc, ND, l)
+        VLAW(_v(w, R_MM, NM, l), pl, c)
         for j in range(ND):
             v = c[j]
             v = v if v > pl[0] else pl[0]
             c[j] = v if v < pl[1] else pl[1]
     else:
         for j in range(ND):
-            v = LAW(mm[4 * j], mm[4 * j + 1], mm[4 * j + 2], mm[4 * j + 3], pl)
+            o = (R_MM + 4 * j) * LANES + l
+            v = LAW(w[o], w[o + LANES], w[o + 2 * LANES], w[o + 3 * LANES], pl)
             if CLIP:
                 v = v if v > pl[0] else pl[0]
                 v = v if v < pl[1] else pl[1]
-            c[j] = v
+            w[(oc + j) * LANES + l] = v
 
 
-def _forces_template(z, m, c, pd, force, ceff, dz, rates, hs, m0, c0, zw):
-    """Damper forces (and effective coefficients) from the commanded coefficients ``c``;
-    with ``rates``, the damper states' derivatives and the dissipated power into ``dz``.
+def _forces_template(w, l, oz, pd, odz, rates, hs):
+    """Damper forces (rows ``R_F``) and effective coefficients (``R_CEFF``) of lane ``l``
+    from the commanded coefficients (``R_C``); with ``rates``, the damper states'
+    derivatives and the dissipated power into rows ``odz``.
 
     A damper that advances its own states (``ADVANCE_STATES``): at a stage ``hs`` after
-    the step's start, the force is that of the step's starting states (``z``: they are not
-    RK4 states, so every stage holds them) advanced by ``hs`` into ``zw`` along the motion
-    from the step's start (``m0``, law ``c0``, kept at the first stage) to this stage."""
+    the step's start, the force is that of the step's starting states (rows ``oz``: they
+    are not RK4 states, so every stage holds them) advanced by ``hs`` into rows ``R_ZW``
+    along the motion from the step's start (``R_M0``, law ``R_C0``, kept at the first
+    stage) to this stage."""
     for j in range(ND):
-        d = m[4 * j]
-        vr = m[4 * j + 1]
+        d = w[(R_M + 4 * j) * LANES + l]
+        vr = w[(R_M + 4 * j + 1) * LANES + l]
+        cj = w[(R_C + j) * LANES + l]
         iz = j * NZD
         if ADVANCE_STATES and hs > 0.0:
             for i in range(NZD):
-                zw[iz + i] = z[iz + i]
-            DADVANCE(c0[j], c[j], m0[4 * j], m0[4 * j + 1], d, vr, hs, zw, iz, pd)
-            f, ce = DFORCE(c[j], d, vr, zw, iz, pd)
+                w[(R_ZW + iz + i) * LANES + l] = w[(oz + iz + i) * LANES + l]
+            zw = _v(w, R_ZW, NZ, l)
+            DADVANCE(w[(R_C0 + j) * LANES + l], cj, w[(R_M0 + 4 * j) * LANES + l],
+                     w[(R_M0 + 4 * j + 1) * LANES + l], d, vr, hs, zw, iz, pd)
+            f, ce = DFORCE(cj, d, vr, zw, iz, pd)
         else:
-            f, ce = DFORCE(c[j], d, vr, z, iz, pd)
-        force[j] = f
-        ceff[j] = ce
+            f, ce = DFORCE(cj, d, vr, _v(w, oz, NZ, l), iz, pd)
+        w[(R_F + j) * LANES + l] = f
+        w[(R_CEFF + j) * LANES + l] = ce
         if rates:
             if ADVANCE_STATES:
                 if hs == 0.0:  # the first stage: the step's start
-                    m0[4 * j] = d
-                    m0[4 * j + 1] = vr
-                    c0[j] = c[j]
+                    w[(R_M0 + 4 * j) * LANES + l] = d
+                    w[(R_M0 + 4 * j + 1) * LANES + l] = vr
+                    w[(R_C0 + j) * LANES + l] = cj
             else:
-                DDERIV(c[j], d, vr, z, iz, pd, dz)
-            dz[ND * NZD + NZS + j] = f * vr
+                DDERIV(cj, d, vr, _v(w, oz, NZ, l), iz, pd, _v(w, odz, NZ, l))
+            w[(odz + ND * NZD + NZS + j) * LANES + l] = f * vr
 
 
-def _deriv_template(q, qd, z, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                    mm, c, force, ceff, dqd, dz, hs, m0, c0, zw):
-    """The derivatives at one RK4 stage ``hs`` after the step's start, with the inputs
-    ``u``, ``ud`` at its time: ``q̈`` into ``dqd``, ``ż`` into ``dz`` (``q̇`` is the rate
-    of ``q``)."""
-    TRUE(q, qd, qh, u, ud, pm, gr, gb, mx, m)
+def _deriv_template(w, nl, pat, b, oq, oqd, oz, ou, oud, sampled, pl_all, pd_all, ps_all,
+                    mem, oa, odz, hs):
+    """The derivatives of lanes ``0:nl`` (rows ``b + l`` of the batch) at one RK4 stage
+    ``hs`` after the step's start, from the state in rows ``oq``, ``oqd``, ``oz`` and the
+    inputs in ``ou``, ``oud``: ``q̈`` into rows ``oa``, ``ż`` into rows ``odz`` (``q̇`` is
+    the rate of ``q``). Each piece is its own loop over the lanes: the model's lane forms
+    (``pat``: every lane fits them) vectorise across the lanes, while a law's or a
+    damper's branches run lane by lane."""
+    if PATTERN and pat:
+        for l in range(nl):
+            TRUE_P(w, l, oq, oqd, ou, oud)
+    else:
+        for l in range(nl):
+            TRUE(w, l, oq, oqd, ou, oud)
     if sampled:
         for j in range(ND):
-            c[j] = c_hold[j]
+            for l in range(nl):
+                w[(R_C + j) * LANES + l] = w[(R_C_HOLD + j) * LANES + l]
     else:
-        LAWS(z, m, mm, pl, ps, mem, c)
-    FORCES(z, m, c, pd, force, ceff, dz, True, hs, m0, c0, zw)
-    ACCEL(q, qd, u, ud, force, pm, dqd)
+        for l in range(nl):
+            LAWS(w, l, oz, pl_all[b + l], ps_all[b + l], mem[:, l], R_C)
+    for l in range(nl):
+        FORCES(w, l, oz, pd_all[b + l], odz, True, hs)
+    if PATTERN and pat:
+        for l in range(nl):
+            ACCEL_P(w, LANES, l, oq, oqd, ou, oud, R_F, R_PM, oa)
+    else:
+        for l in range(nl):
+            ACCEL_L(w, LANES, l, oq, oqd, ou, oud, R_F, R_PM, oa)
     if NZS > 0:
-        SDERIV(m, z, ND * NZD, mem, ps, dz)
+        for l in range(nl):
+            SDERIV(_v(w, R_M, NMT, l), _v(w, oz, NZ, l), ND * NZD, mem[:, l], ps_all[b + l],
+                   _v(w, odz, NZ, l))
 
 
-INPUTS = _placeholder
-GEOMETRY = _placeholder
-TRUE = _placeholder
-FORCES = _placeholder
+def _finish_template(w, l, r, fail, k_done, k0, mem, states, out):
+    """Write lane ``l``'s results into row ``r``: its sums, energies, sample count, status
+    and failing step (``fail``, 0 if none), and its state to continue from."""
+    for i in range(N_COLS):
+        out[r, i] = w[(R_ACC + i) * LANES + l]
+    base = C.N_OUT + N_SIG_COLS * NOUT
+    total = 0.0
+    for j in range(ND):
+        ej = w[(R_Z + O_E + j) * LANES + l] - w[(R_ENERGY_K0 + j) * LANES + l]
+        out[r, base + N_DAMP_COLS * j + DAMP_ENERGY] = ej
+        total += ej
+    out[r, C.OUT_ENERGY] = total
+    out[r, C.OUT_N_SAMPLES] = float(max(0, k_done - k0))
+    out[r, C.OUT_STATUS] = C.STATUS_OK if fail == 0 else C.STATUS_DIVERGED
+    out[r, C.OUT_FAIL_STEP] = float(fail)
+    for i in range(NQ):
+        states[r, i] = w[(R_Q + i) * LANES + l]
+        states[r, NQ + i] = w[(R_QD + i) * LANES + l]
+        states[r, NX + i] = w[(R_QH + i) * LANES + l]
+    for i in range(NZ):
+        states[r, 2 * NQ + i] = w[(R_Z + i) * LANES + l]
+    for j in range(ND):
+        states[r, NX + NQ + j] = w[(R_C_HOLD + j) * LANES + l]
+    for i in range(mem.shape[0]):
+        states[r, NX + NQ + ND + i] = mem[i, l]
+
+
+def _accumulate_template(w, nl):
+    """Add one sample to the metric sums of the live lanes (rows ``R_ACC``: the output
+    columns; a dead lane's sums are kept by a select, so the lane loop stays straight)."""
+    for l in range(nl):
+        live = w[R_ALIVE * LANES + l] != 0.0
+        o = R_ACC * LANES + l  # column c of this lane at o + c·LANES
+        if REF_D >= 0:
+            _add_sq_max(w, o, C.OUT_SUM_Y1_SQ, C.OUT_MAX_Y1, live,
+                        w[(R_SIG + REF_D) * LANES + l])
+        if REF_V >= 0:
+            _add_sq_max(w, o, C.OUT_SUM_V1_SQ, C.OUT_MAX_V1, live,
+                        w[(R_SIG + REF_V) * LANES + l])
+        if REF_A >= 0:
+            _add_sq_max(w, o, C.OUT_SUM_A1_SQ, C.OUT_MAX_A1, live,
+                        w[(R_SIG + REF_A) * LANES + l])
+        aw = w[R_AW * LANES + l]
+        _add(w, o, C.OUT_SUM_AW_SQ, live, aw * aw)
+        yw = w[R_U * LANES + l]
+        _add(w, o, C.OUT_SUM_YW_SQ, live, yw * yw)
+        _add_sq_max(w, o, C.OUT_SUM_D_SQ, C.OUT_MAX_D, live, w[R_M * LANES + l])
+        f0 = w[R_F * LANES + l]
+        _add(w, o, C.OUT_SUM_F_SQ, live, f0 * f0)
+        for i in range(NOUT):
+            col = C.N_OUT + N_SIG_COLS * i
+            _add_sq_max(w, o, col + SIG_SUM_SQ, col + SIG_MAX, live,
+                        w[(R_SIG + i) * LANES + l])
+        share = 1.0 / ND
+        cmin = w[R_CMIN * LANES + l]
+        cmax = w[R_CMAX * LANES + l]
+        for j in range(ND):
+            col = C.N_OUT + N_SIG_COLS * NOUT + N_DAMP_COLS * j
+            _add_sq_max(w, o, col + DAMP_SUM_D_SQ, col + DAMP_MAX_D, live,
+                        w[(R_M + 4 * j) * LANES + l])
+            fj = w[(R_F + j) * LANES + l]
+            _add(w, o, col + DAMP_SUM_F_SQ, live, fj * fj)
+            cj = w[(R_C + j) * LANES + l]
+            at_min = 1.0 if cj == cmin else 0.0
+            at_max = 1.0 if cj == cmax else 0.0
+            _add(w, o, col + DAMP_N_CMIN, live, at_min)
+            _add(w, o, col + DAMP_N_CMAX, live, at_max)
+            _add(w, o, C.OUT_N_CMIN, live, at_min * share)
+            _add(w, o, C.OUT_N_CMAX, live, at_max * share)
+
+
+@jit(forceinline=True, _nrt=False)
+def _add(w, o, col, live, x):
+    """Add ``x`` to column ``col`` of the lane whose column 0 is at ``w[o]``, if live."""
+    i = o + col * LANES
+    s = w[i] + x
+    w[i] = s if live else w[i]
+
+
+@jit(forceinline=True, _nrt=False)
+def _add_sq_max(w, o, col_sq, col_max, live, x):
+    """Add ``x²`` to column ``col_sq`` and raise column ``col_max`` to ``|x|``, if live."""
+    _add(w, o, col_sq, live, x * x)
+    i = o + col_max * LANES
+    m = max(w[i], abs(x))
+    w[i] = m if live else w[i]
 
 
 def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, delays_all, kind,
                     exc, inputs, rows, dt, k_offset, n_steps, k0, ctrl_steps, sampled, states,
-                    hist_every, hist, out, work):
+                    hist_every, hist, out, w, mem):
     """Integrate scenario rows ``lo:hi`` for ``n_steps`` RK4 steps (global steps from
-    ``k_offset``; samples after chunk-local step ``k0`` enter the sums). ``work`` is a
-    scratch array of ``N_WORK`` rows (:func:`work_shape`). Returns 0.
+    ``k_offset``; samples after chunk-local step ``k0`` enter the sums), in blocks of
+    ``LANES`` rows advanced in lock-step (the lanes). Returns 0.
 
-    Compiled without numba's reference counting (``_nrt=False``): every array is the
-    caller's, so views cost no atomic counts in the step loop."""
-    nz = ND * NZD + NZS + ND
-    o_e = nz - ND
-    nx = 2 * NQ + nz
+    ``w`` is the block buffer (:func:`buffer_size`): row ``r`` of lane ``l`` at
+    ``w[r·LANES + l]``, rows at the fixed offsets ``R_*`` of the structure and the
+    model's parameters from ``R_PM`` on, so that the lane loops address one array at
+    constant offsets and vectorise; ``mem`` the sensor chain's sampled memory, one column
+    per lane. A lane that diverges has its results written at once and goes on from
+    rest, unrecorded, until its block ends. Compiled without numba's reference counting
+    (``_nrt=False``): every array is the caller's, so views cost no atomic counts in the
+    step loop."""
     half = 0.5 * dt
     inv_half = 1.0 / half
     sixth = dt / 6.0
     n_hist = hist.shape[1]
-    nm = 4 * ND + NMX
-    nmt = nm + NRA * ND
-    # work rows (views of the caller's scratch: this kernel allocates nothing)
-    q = work[0, :NQ]
-    qd = work[1, :NQ]
-    z = work[2, :nz]
-    sq = work[3, :NQ]
-    sqd = work[4, :NQ]
-    sz = work[5, :nz]
-    a1 = work[6, :NQ]
-    a2 = work[7, :NQ]
-    a3 = work[8, :NQ]
-    a4 = work[9, :NQ]
-    z1 = work[10, :nz]
-    z2 = work[11, :nz]
-    z3 = work[12, :nz]
-    z4 = work[13, :nz]
-    v2 = work[14, :NQ]
-    v3 = work[15, :NQ]
-    vq = work[16, :NQ]  # the stage-1 rate (q̇ itself) lands here unused
-    qh = work[17, :NQ]
-    c_hold = work[18, :ND]
-    c = work[19, :ND]
-    force = work[20, :ND]
-    u = work[21, :NIN]
-    ud = work[22, :NIN]
-    mx = work[23, :max(1, NMX)]
-    m = work[24, :nmt]
-    mm = work[25, :nm]
-    # the sensor chain's sampled memory: its size is a value (a delay), not the structure
-    nmem = states.shape[1] - (nx + NQ + ND)
-    mem = work[26, :nmem]
-    sig = work[27, :NOUT]
-    energy_k0 = work[28, :ND]
-    u0 = work[29, :NIN]
-    ud0 = work[30, :NIN]
-    um = work[31, :NIN]
-    udm = work[32, :NIN]
-    ceff = work[33, :ND]
-    m0 = work[34, :nm]  # an advancing damper's motion and law at the step's start
-    c0 = work[35, :ND]
-    zw = work[36, :nz]  # its states advanced to a stage
-    sin_u = work[37, :NIN]  # a sine's A·sin, A·cos of ω(t − τ_i) at the step's start
-    cos_u = work[38, :NIN]
-    c_cmd = work[39, :ND]  # the laws' coefficients over the period a sample ends
+    n_pm = pm_all.shape[1]
+    nmem = mem.shape[0]
     is_sine = kind == EXC_SINE
-    for i in range(nz):  # derivatives nobody writes stay 0
-        z1[i] = 0.0
-        z2[i] = 0.0
-        z3[i] = 0.0
-        z4[i] = 0.0
-    for r in range(lo, hi):
-        pm = pm_all[r]
-        gr = gr_all[r]
-        gb = gb_all[r]
-        pl = pl_all[r]
-        pd = pd_all[r]
-        ps = ps_all[r]
-        delays = delays_all[r]
-        e = exc[r]
-        row = rows[r]
-        for i in range(NQ):
-            q[i] = states[r, i]
-            qd[i] = states[r, NQ + i]
-            qh[i] = states[r, nx + i]
-        for i in range(nz):
-            z[i] = states[r, 2 * NQ + i]
-        for j in range(ND):
-            c_hold[j] = states[r, nx + NQ + j]
-            energy_k0[j] = z[o_e + j]
-        for i in range(nmem):
-            mem[i] = states[r, nx + NQ + ND + i]
-        for i in range(out.shape[1]):
-            out[r, i] = 0.0
-        fail = 0
+    for i in range(NZ):  # derivatives nobody writes stay 0
+        for l in range(LANES):
+            w[(R_Z1 + i) * LANES + l] = 0.0
+            w[(R_Z2 + i) * LANES + l] = 0.0
+            w[(R_Z3 + i) * LANES + l] = 0.0
+            w[(R_Z4 + i) * LANES + l] = 0.0
+    for b in range(lo, hi, LANES):
+        nl = min(LANES, hi - b)
+        pat = True
+        for l in range(nl):
+            r = b + l
+            for i in range(n_pm):
+                w[(R_PM + i) * LANES + l] = pm_all[r, i]
+            for j in range(ND):
+                for i in range(NQ):
+                    w[(R_GR + j * NQ + i) * LANES + l] = gr_all[r, j, i]
+                    w[(R_GB + j * NQ + i) * LANES + l] = gb_all[r, j, i]
+            if PATTERN and not ONLY_PATTERN(pm_all[r]):
+                pat = False
+            for i in range(NQ):
+                w[(R_Q + i) * LANES + l] = states[r, i]
+                w[(R_QD + i) * LANES + l] = states[r, NQ + i]
+                w[(R_QH + i) * LANES + l] = states[r, NX + i]
+            for i in range(NZ):
+                w[(R_Z + i) * LANES + l] = states[r, 2 * NQ + i]
+            for j in range(ND):
+                w[(R_C_HOLD + j) * LANES + l] = states[r, NX + NQ + j]
+                w[(R_ENERGY_K0 + j) * LANES + l] = states[r, 2 * NQ + O_E + j]
+            for i in range(nmem):
+                mem[i, l] = states[r, NX + NQ + ND + i]
+            for i in range(N_COLS):
+                w[(R_ACC + i) * LANES + l] = 0.0
+            w[R_ALIVE * LANES + l] = 1.0
+            w[R_CMIN * LANES + l] = pl_all[r, 0]
+            w[R_CMAX * LANES + l] = pl_all[r, 1]
+            bound, a_bound = K.divergence_bounds(K.input_scale(kind, exc[r:r + 1], inputs,
+                                                               rows[r:r + 1], 1))
+            w[R_BOUND * LANES + l] = bound
+            w[R_A_BOUND * LANES + l] = a_bound
+            omega = 2.0 * math.pi * exc[r, 1] if is_sine else 0.0
+            w[R_OMEGA * LANES + l] = omega
+            w[R_ROT_C * LANES + l] = math.cos(omega * half)
+            w[R_ROT_S * LANES + l] = math.sin(omega * half)
+        n_alive = nl
         k_done = 0
-        cmin = pl[0]
-        cmax = pl[1]
-        bound, a_bound = K.divergence_bounds(K.input_scale(kind, exc[r:r + 1], inputs,
-                                                           rows[r:r + 1], 1))
-        omega = 2.0 * math.pi * e[1] if is_sine else 0.0
-        rot_c = math.cos(omega * half)
-        rot_s = math.sin(omega * half)
         for k in range(n_steps):
             kg = k_offset + k
             t = kg * dt
@@ -413,136 +545,190 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             # every SINE_RESYNC_STEPS-th global step (a chunk repeats the same rotations)
             if is_sine:
                 if k == 0 or kg % K.SINE_RESYNC_STEPS == 0:
-                    _sine_sync(e, delays, kg, dt, rot_c, rot_s, sin_u, cos_u)
-                aw = _sine_inputs(omega, rot_c, rot_s, sin_u, cos_u, u0, ud0, um, udm, u, ud)
+                    for l in range(nl):
+                        _sine_sync(exc[b + l], delays_all[b + l], kg, dt,
+                                   w[R_ROT_C * LANES + l], w[R_ROT_S * LANES + l],
+                                   _v(w, R_SIN, NIN, l), _v(w, R_COS, NIN, l))
+                SINE_INPUTS(w, nl)
             else:
-                INPUTS(kind, e, inputs, row, delays, t, tl, inv_half, u0, ud0)
-                INPUTS(kind, e, inputs, row, delays, t + half, tl + half, inv_half, um, udm)
-                aw = INPUTS(kind, e, inputs, row, delays, t + dt, tl + dt, inv_half, u, ud)
+                for l in range(nl):
+                    r = b + l
+                    INPUTS(kind, exc[r], inputs, rows[r], delays_all[r], t, tl, inv_half,
+                           _v(w, R_U0, NIN, l), _v(w, R_UD0, NIN, l))
+                    INPUTS(kind, exc[r], inputs, rows[r], delays_all[r], t + half, tl + half,
+                           inv_half, _v(w, R_UM, NIN, l), _v(w, R_UDM, NIN, l))
+                    w[R_AW * LANES + l] = INPUTS(kind, exc[r], inputs, rows[r], delays_all[r],
+                                                 t + dt, tl + dt, inv_half, _v(w, R_U, NIN, l),
+                                                 _v(w, R_UD, NIN, l))
             if hold or (SAMPLES and not sampled):  # perfect sensors sample nothing
-                TRUE(q, qd, qh, u0, ud0, pm, gr, gb, mx, m)
-                if COMMANDS:  # what the laws commanded from the outputs held until now
-                    if sampled:
-                        for j in range(ND):
-                            c_cmd[j] = c_hold[j]
-                    else:
-                        LAWS(z, m, mm, pl, ps, mem, c_cmd)
-                SSAMPLE(m, z, ND * NZD, mem, ps, kg, c_cmd)
-                if hold:
-                    LAWS(z, m, mm, pl, ps, mem, c_hold)
+                for l in range(nl):
+                    r = b + l
+                    TRUE(w, l, R_Q, R_QD, R_U0, R_UD0)
+                    if COMMANDS:  # what the laws commanded from the outputs held until now
+                        if sampled:
+                            for j in range(ND):
+                                w[(R_C_CMD + j) * LANES + l] = w[(R_C_HOLD + j) * LANES + l]
+                        else:
+                            LAWS(w, l, R_Z, pl_all[r], ps_all[r], mem[:, l], R_C_CMD)
+                    SSAMPLE(_v(w, R_M, NMT, l), _v(w, R_Z, NZ, l), ND * NZD, mem[:, l],
+                            ps_all[r], kg, _v(w, R_C_CMD, ND, l))
+                    if hold:
+                        LAWS(w, l, R_Z, pl_all[r], ps_all[r], mem[:, l], R_C_HOLD)
             # RK4; the rate of q at a stage is that stage's q̇ (kept as v2, v3 for the sum)
-            DERIV(q, qd, z, u0, ud0, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m, mm,
-                  c, force, ceff, a1, z1, 0.0, m0, c0, zw)
-            _stage_state(q, qd, z, qd, a1, z1, half, vq, sq, sqd, sz)
-            DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, ceff, a2, z2, half, m0, c0, zw)
-            _stage_state(q, qd, z, sqd, a2, z2, half, v2, sq, sqd, sz)
-            DERIV(sq, sqd, sz, um, udm, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, ceff, a3, z3, half, m0, c0, zw)
-            _stage_state(q, qd, z, sqd, a3, z3, dt, v3, sq, sqd, sz)
-            DERIV(sq, sqd, sz, u, ud, sampled, c_hold, qh, pm, gr, gb, pl, pd, ps, mem, mx, m,
-                  mm, c, force, ceff, a4, z4, dt, m0, c0, zw)
+            DERIV(w, nl, pat, b, R_Q, R_QD, R_Z, R_U0, R_UD0, sampled, pl_all, pd_all, ps_all,
+                  mem, R_A1, R_Z1, 0.0)
+            STAGE(w, nl, R_QD, R_A1, R_Z1, half, R_VQ)
+            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_UM, R_UDM, sampled, pl_all, pd_all,
+                  ps_all, mem, R_A2, R_Z2, half)
+            STAGE(w, nl, R_SQD, R_A2, R_Z2, half, R_V2)
+            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_UM, R_UDM, sampled, pl_all, pd_all,
+                  ps_all, mem, R_A3, R_Z3, half)
+            STAGE(w, nl, R_SQD, R_A3, R_Z3, dt, R_V3)
+            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_U, R_UD, sampled, pl_all, pd_all, ps_all,
+                  mem, R_A4, R_Z4, dt)
             for i in range(NQ):
-                q[i] = q[i] + sixth * (qd[i] + 2.0 * (v2[i] + v3[i]) + sqd[i])
-                qd[i] = qd[i] + sixth * (a1[i] + 2.0 * (a2[i] + a3[i]) + a4[i])
-            for i in range(nz):
-                z[i] = z[i] + sixth * (z1[i] + 2.0 * (z2[i] + z3[i]) + z4[i])
+                for l in range(nl):
+                    o = i * LANES + l
+                    w[R_Q * LANES + o] = w[R_Q * LANES + o] + sixth * (
+                        w[R_QD * LANES + o] + 2.0 * (w[R_V2 * LANES + o] + w[R_V3 * LANES + o])
+                        + w[R_SQD * LANES + o])
+                    w[R_QD * LANES + o] = w[R_QD * LANES + o] + sixth * (
+                        w[R_A1 * LANES + o] + 2.0 * (w[R_A2 * LANES + o] + w[R_A3 * LANES + o])
+                        + w[R_A4 * LANES + o])
+            for i in range(NZ):
+                for l in range(nl):
+                    o = i * LANES + l
+                    w[R_Z * LANES + o] = w[R_Z * LANES + o] + sixth * (
+                        w[R_Z1 * LANES + o] + 2.0 * (w[R_Z2 * LANES + o] + w[R_Z3 * LANES + o])
+                        + w[R_Z4 * LANES + o])
             # end of step: the law at the new state with the held acceleration of the step's
             # start, the coefficient applied there, the new held acceleration
-            TRUE(q, qd, qh, u, ud, pm, gr, gb, mx, m)
+            if PATTERN and pat:
+                for l in range(nl):
+                    TRUE_P(w, l, R_Q, R_QD, R_U, R_UD)
+            else:
+                for l in range(nl):
+                    TRUE(w, l, R_Q, R_QD, R_U, R_UD)
             if sampled:
                 for j in range(ND):
-                    c[j] = c_hold[j]
+                    for l in range(nl):
+                        w[(R_C + j) * LANES + l] = w[(R_C_HOLD + j) * LANES + l]
             else:
-                LAWS(z, m, mm, pl, ps, mem, c)
+                for l in range(nl):
+                    LAWS(w, l, R_Z, pl_all[b + l], ps_all[b + l], mem[:, l], R_C)
             if ADVANCE_STATES:  # the damper's states along the accepted motion
-                for j in range(ND):
-                    DADVANCE(c0[j], c[j], m0[4 * j], m0[4 * j + 1], m[4 * j], m[4 * j + 1], dt,
-                             z, j * NZD, pd)
-            FORCES(z, m, c, pd, force, ceff, z1, False, 0.0, m0, c0, zw)
-            ACCEL(q, qd, u, ud, force, pm, qh)
-            OUTPUTS(q, qd, qh, u, ud, force, pm, sig)
-            # divergence: a NaN fails every comparison
-            ok = True
-            for i in range(NQ):
-                if not (abs(q[i]) < bound and abs(qd[i]) < bound and abs(qh[i]) < a_bound):
-                    ok = False
-            if not ok:
-                fail = kg + 1
-                break
+                for l in range(nl):
+                    for j in range(ND):
+                        DADVANCE(w[(R_C0 + j) * LANES + l], w[(R_C + j) * LANES + l],
+                                 w[(R_M0 + 4 * j) * LANES + l], w[(R_M0 + 4 * j + 1) * LANES + l],
+                                 w[(R_M + 4 * j) * LANES + l], w[(R_M + 4 * j + 1) * LANES + l],
+                                 dt, _v(w, R_Z, NZ, l), j * NZD, pd_all[b + l])
+            for l in range(nl):
+                FORCES(w, l, R_Z, pd_all[b + l], R_Z1, False, 0.0)
+            if PATTERN and pat:
+                for l in range(nl):
+                    ACCEL_P(w, LANES, l, R_Q, R_QD, R_U, R_UD, R_F, R_PM, R_QH)
+                for l in range(nl):
+                    OUTPUTS_P(w, LANES, l, R_Q, R_QD, R_QH, R_U, R_UD, R_F, R_PM, R_SIG)
+            else:
+                for l in range(nl):
+                    ACCEL_L(w, LANES, l, R_Q, R_QD, R_U, R_UD, R_F, R_PM, R_QH)
+                for l in range(nl):
+                    OUTPUTS_L(w, LANES, l, R_Q, R_QD, R_QH, R_U, R_UD, R_F, R_PM, R_SIG)
+            # divergence: a NaN fails every comparison; a lane that failed has its results
+            # written now and goes on from rest, unrecorded
+            failed = False
+            for l in range(nl):
+                bound = w[R_BOUND * LANES + l]
+                a_bound = w[R_A_BOUND * LANES + l]
+                ok = True
+                for i in range(NQ):
+                    o = i * LANES + l
+                    ok = ok & (abs(w[R_Q * LANES + o]) < bound) & (
+                        abs(w[R_QD * LANES + o]) < bound) & (abs(w[R_QH * LANES + o]) < a_bound)
+                w[R_OK * LANES + l] = 1.0 if ok else 0.0
+                failed = failed | (not ok)
+            if failed:
+                for l in range(nl):
+                    if w[R_ALIVE * LANES + l] != 0.0 and w[R_OK * LANES + l] == 0.0:
+                        FINISH(w, l, b + l, kg + 1, k + 1, k0, mem, states, out)
+                        w[R_ALIVE * LANES + l] = 0.0
+                        n_alive -= 1
+                        for i in range(NQ):
+                            w[(R_Q + i) * LANES + l] = 0.0
+                            w[(R_QD + i) * LANES + l] = 0.0
+                            w[(R_QH + i) * LANES + l] = 0.0
+                        for i in range(NZ):
+                            w[(R_Z + i) * LANES + l] = 0.0
+                        for i in range(nmem):
+                            mem[i, l] = 0.0
+                if n_alive == 0:
+                    break
             if k + 1 == k0:  # the metric window starts: energy from here
                 for j in range(ND):
-                    energy_k0[j] = z[o_e + j]
+                    for l in range(nl):
+                        w[(R_ENERGY_K0 + j) * LANES + l] = w[(R_Z + O_E + j) * LANES + l]
             if k + 1 > k0:
-                _accumulate(out, r, sig, m, c, force, u[0], aw, cmin, cmax)
+                ACCUMULATE(w, nl)
             if hist_every > 0 and (k + 1) % hist_every == 0:
                 hr = (k + 1) // hist_every - 1
                 if hr < n_hist:
-                    hist[r, hr, 0] = t + dt
-                    for i in range(NOUT):
-                        hist[r, hr, 1 + i] = sig[i]
-                    for j in range(ND):
-                        hist[r, hr, 1 + NOUT + j] = ceff[j]
-        base = C.N_OUT + N_SIG_COLS * NOUT
-        total = 0.0
-        for j in range(ND):
-            ej = z[o_e + j] - energy_k0[j]
-            out[r, base + N_DAMP_COLS * j + DAMP_ENERGY] = ej
-            total += ej
-        out[r, C.OUT_ENERGY] = total
-        out[r, C.OUT_N_SAMPLES] = float(max(0, k_done - k0))
-        out[r, C.OUT_STATUS] = C.STATUS_OK if fail == 0 else C.STATUS_DIVERGED
-        out[r, C.OUT_FAIL_STEP] = float(fail)
-        for i in range(NQ):
-            states[r, i] = q[i]
-            states[r, NQ + i] = qd[i]
-            states[r, nx + i] = qh[i]
-        for i in range(nz):
-            states[r, 2 * NQ + i] = z[i]
-        for j in range(ND):
-            states[r, nx + NQ + j] = c_hold[j]
-        for i in range(nmem):
-            states[r, nx + NQ + ND + i] = mem[i]
+                    for l in range(nl):
+                        if w[R_ALIVE * LANES + l] != 0.0:
+                            r = b + l
+                            hist[r, hr, 0] = t + dt
+                            for i in range(NOUT):
+                                hist[r, hr, 1 + i] = w[(R_SIG + i) * LANES + l]
+                            for j in range(ND):
+                                hist[r, hr, 1 + NOUT + j] = w[(R_CEFF + j) * LANES + l]
+        for l in range(nl):
+            if w[R_ALIVE * LANES + l] != 0.0:
+                FINISH(w, l, b + l, 0, k_done, k0, mem, states, out)
     return 0
 
 
-def _accumulate_template(o, r, sig, m, c, force, yw, aw, cmin, cmax):
-    """Add one sample to the metric sums of a scenario."""
-    if REF_D >= 0:
-        o[r, C.OUT_SUM_Y1_SQ] += sig[REF_D] * sig[REF_D]
-        o[r, C.OUT_MAX_Y1] = max(o[r, C.OUT_MAX_Y1], abs(sig[REF_D]))
-    if REF_V >= 0:
-        o[r, C.OUT_SUM_V1_SQ] += sig[REF_V] * sig[REF_V]
-        o[r, C.OUT_MAX_V1] = max(o[r, C.OUT_MAX_V1], abs(sig[REF_V]))
-    if REF_A >= 0:
-        o[r, C.OUT_SUM_A1_SQ] += sig[REF_A] * sig[REF_A]
-        o[r, C.OUT_MAX_A1] = max(o[r, C.OUT_MAX_A1], abs(sig[REF_A]))
-    o[r, C.OUT_SUM_AW_SQ] += aw * aw
-    o[r, C.OUT_SUM_YW_SQ] += yw * yw
-    d0 = m[0]
-    o[r, C.OUT_SUM_D_SQ] += d0 * d0
-    o[r, C.OUT_MAX_D] = max(o[r, C.OUT_MAX_D], abs(d0))
-    o[r, C.OUT_SUM_F_SQ] += force[0] * force[0]
-    for i in range(NOUT):
-        b = C.N_OUT + N_SIG_COLS * i
-        o[r, b + SIG_SUM_SQ] += sig[i] * sig[i]
-        o[r, b + SIG_MAX] = max(o[r, b + SIG_MAX], abs(sig[i]))
-    share = 1.0 / ND
-    for j in range(ND):
-        b = C.N_OUT + N_SIG_COLS * NOUT + N_DAMP_COLS * j
-        d = m[4 * j]
-        o[r, b + DAMP_SUM_D_SQ] += d * d
-        o[r, b + DAMP_MAX_D] = max(o[r, b + DAMP_MAX_D], abs(d))
-        o[r, b + DAMP_SUM_F_SQ] += force[j] * force[j]
-        at_min = 1.0 if c[j] == cmin else 0.0
-        at_max = 1.0 if c[j] == cmax else 0.0
-        o[r, b + DAMP_N_CMIN] += at_min
-        o[r, b + DAMP_N_CMAX] += at_max
-        o[r, C.OUT_N_CMIN] += at_min * share
-        o[r, C.OUT_N_CMAX] += at_max * share
+# the pieces each kernel is made of (rebound per structure in build)
+INPUTS = _placeholder
+GEOMETRY = _placeholder  #: damper measurements on a lane: the dense rows, or the model's
+TRUE = _placeholder
+TRUE_P = _placeholder  #: TRUE from the model's lane forms
+ACCEL_L = _placeholder  #: the model's accelerations on a lane (its scalar function)
+OUTPUTS_L = _placeholder
+ACCEL_P = _placeholder  #: the model's lane forms (a linear model's sums over its pattern)
+OUTPUTS_P = _placeholder
+PATTERN = False  #: the model has lane forms (ONLY_PATTERN tells when a row fits them)
+ONLY_PATTERN = _placeholder
+FORCES = _placeholder
+STAGE = _placeholder
+SINE_INPUTS = _placeholder
+FINISH = _placeholder
+ACCUMULATE = _placeholder
+
+#: The rows of the block buffer (:func:`buffer_rows`), rebound per structure.
+ROW_NAMES = ("R_Q", "R_QD", "R_Z", "R_SQ", "R_SQD", "R_SZ", "R_A1", "R_A2", "R_A3", "R_A4",
+             "R_Z1", "R_Z2", "R_Z3", "R_Z4", "R_V2", "R_V3", "R_VQ", "R_QH", "R_C_HOLD", "R_C",
+             "R_F", "R_U", "R_UD", "R_MX", "R_M", "R_MM", "R_SIG", "R_ENERGY_K0", "R_U0",
+             "R_UD0", "R_UM", "R_UDM", "R_CEFF", "R_M0", "R_C0", "R_ZW", "R_SIN", "R_COS",
+             "R_C_CMD", "R_ALIVE", "R_OK", "R_BOUND", "R_A_BOUND", "R_OMEGA", "R_ROT_C",
+             "R_ROT_S", "R_AW", "R_CMIN", "R_CMAX", "R_ACC", "R_GR", "R_GB", "R_PM")
+R_Q = R_QD = R_Z = R_SQ = R_SQD = R_SZ = R_A1 = R_A2 = R_A3 = R_A4 = 0
+R_Z1 = R_Z2 = R_Z3 = R_Z4 = R_V2 = R_V3 = R_VQ = R_QH = R_C_HOLD = R_C = 0
+R_F = R_U = R_UD = R_MX = R_M = R_MM = R_SIG = R_ENERGY_K0 = R_U0 = 0
+R_UD0 = R_UM = R_UDM = R_CEFF = R_M0 = R_C0 = R_ZW = R_SIN = R_COS = 0
+R_C_CMD = R_ALIVE = R_OK = R_BOUND = R_A_BOUND = R_OMEGA = R_ROT_C = 0
+R_ROT_S = R_AW = R_CMIN = R_CMAX = R_ACC = R_GR = R_GB = R_PM = 0
+NZ = 1  #: z's length: the damper states, the sensor states, each damper's energy
+O_E = 0  #: where the energies start in z
+NX = 2  #: the RK4 state's length (q, q̇, z)
+NM = 4  #: the measured vector's length
+NMT = 4  #: the true vector's length
+N_COLS = 1  #: output columns
 
 
-_accumulate = _placeholder
+@jit(forceinline=True)
+def _always(p):
+    """Every row fits a model's lane forms that have no guard."""
+    return True
 
 
 # -- building -----------------------------------------------------------------------------------
@@ -554,15 +740,30 @@ def _safe(name: str) -> str:
     return re.sub(r"[^0-9A-Za-z]+", "_", name).strip("_")
 
 
-#: Rows of the scratch array of :func:`_batch_template`.
-N_WORK = 40
+def buffer_rows(sizes: dict[str, int]) -> dict[str, int]:
+    """The first row of each vector of the block buffer (:data:`ROW_NAMES`, in that
+    order), from a structure's sizes (:func:`layout`); the model's parameters from
+    ``R_PM`` to the end."""
+    nq, nz, nd, nin = sizes["nq"], sizes["nx"] - 2 * sizes["nq"], sizes["nd"], sizes["nin"]
+    lengths = {"R_Q": nq, "R_QD": nq, "R_Z": nz, "R_SQ": nq, "R_SQD": nq, "R_SZ": nz,
+               "R_A1": nq, "R_A2": nq, "R_A3": nq, "R_A4": nq, "R_Z1": nz, "R_Z2": nz,
+               "R_Z3": nz, "R_Z4": nz, "R_V2": nq, "R_V3": nq, "R_VQ": nq, "R_QH": nq,
+               "R_C_HOLD": nd, "R_C": nd, "R_F": nd, "R_U": nin, "R_UD": nin,
+               "R_MX": max(1, sizes["nmx"]), "R_M": sizes["nmt"], "R_MM": sizes["nm"],
+               "R_SIG": sizes["nout"], "R_ENERGY_K0": nd, "R_U0": nin, "R_UD0": nin,
+               "R_UM": nin, "R_UDM": nin, "R_CEFF": nd, "R_M0": sizes["nm"], "R_C0": nd,
+               "R_ZW": nz, "R_SIN": nin, "R_COS": nin, "R_C_CMD": nd,
+               "R_ACC": sizes["n_out"], "R_GR": nd * nq, "R_GB": nd * nq, "R_PM": 0}
+    rows, row = {}, 0
+    for name in ROW_NAMES:
+        rows[name] = row
+        row += lengths.get(name, 1)
+    return rows
 
 
-def work_shape(sizes: dict[str, int]) -> tuple[int, int]:
-    """Shape of the scratch array one call of a generic kernel needs."""
-    width = max(sizes["nq"], sizes["nx"], sizes["nd"], sizes["nin"], sizes["nmt"],
-                sizes["nmem"], sizes["nout"], 1)
-    return N_WORK, width
+def buffer_size(sizes: dict[str, int], n_model_parameters: int) -> int:
+    """Length of the block buffer of one call of a generic kernel (``LANES`` per row)."""
+    return (buffer_rows(sizes)["R_PM"] + max(1, n_model_parameters)) * LANES
 
 
 def layout(model, damper, sensors) -> dict[str, int]:
@@ -685,14 +886,40 @@ def build(model, law, damper, sensors):
         chain = f" ({chain})" if chain != sensors.name else ""
         describe_kernel(f"{name}_batch", f"{model.name} model, {what}, {damper.name} damper, "
                                          f"{sensors.name} sensors{chain}")
+        nz = sizes["nx"] - 2 * sizes["nq"]
+        fixed.update(buffer_rows(sizes), NZ=nz, O_E=nz - sizes["nd"], NX=sizes["nx"],
+                     NM=sizes["nm"], NMT=sizes["nmt"], N_COLS=sizes["n_out"])
         inputs = make(_inputs_template, "inputs")
-        geometry = getattr(model, "damper_measurements", None) or make(_geometry_template,
-                                                                       "geometry")
-        true = make(_true_template, "true", INPUTS=inputs, GEOMETRY=geometry)
-        laws = make(_laws_template, "laws", TRUE=true)
-        forces = make(_forces_template, "forces", LAWS=laws)
-        deriv = make(_deriv_template, "deriv", FORCES=forces)
-        acc = make(_accumulate_template, "acc", DERIV=deriv)
-        kernel = make(_batch_template, "batch", inline=False, _accumulate=acc)
+        # the model on a lane: its scalar functions on the lane's views, and its lane forms
+        # where it has them (a linear model's sums, which vectorise across the lanes)
+        accel_l = make(_accel_adapter, "accel_l")
+        outputs_l = make(_outputs_adapter, "outputs_l")
+        measure_l = make(_measure_adapter, "measure_l") if sizes["nmx"] else _placeholder
+        geometry = make(_dense_geometry_template, "geometry")
+        true = make(_true_template, "true", GEOMETRY=geometry, MEASURE=measure_l)
+        lane = getattr(model, "lane_functions", None)
+        lane = lane() if lane is not None else None
+        if lane is not None:
+            true_p = make(_true_template, "true_p",
+                          GEOMETRY=lane.get("damper_measurements") or geometry,
+                          MEASURE=lane.get("measurements") or measure_l)
+            fixed.update(PATTERN=True, ACCEL_P=lane["accelerations"],
+                         OUTPUTS_P=lane["outputs"],
+                         ONLY_PATTERN=lane.get("only_pattern") or _always)
+        else:
+            true_p = _placeholder
+            fixed.update(PATTERN=False, ACCEL_P=_placeholder, OUTPUTS_P=_placeholder,
+                         ONLY_PATTERN=_always)
+        fixed.update(TRUE=true, TRUE_P=true_p, ACCEL_L=accel_l, OUTPUTS_L=outputs_l,
+                     INPUTS=inputs)
+        laws = make(_laws_template, "laws")
+        forces = make(_forces_template, "forces")
+        deriv = make(_deriv_template, "deriv", LAWS=laws, FORCES=forces)
+        stage = make(_stage_state_template, "stage")
+        sine = make(_sine_inputs_template, "sine")
+        finish = make(_finish_template, "finish")
+        acc = make(_accumulate_template, "acc")
+        kernel = make(_batch_template, "batch", inline=False, DERIV=deriv, STAGE=stage,
+                      SINE_INPUTS=sine, FINISH=finish, ACCUMULATE=acc)
         _KERNELS[key] = kernel
         return kernel

@@ -612,26 +612,34 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
     kernels = [G.build(model, c.law, damper, sensors) for c in controllers]
     kind = int(packed_exc.kind[0])
     threads = numba.get_num_threads()
-    # tasks of a few rows of one controller, so that both threads stay busy
-    step = max(1, min(8, -(-n_rows // (4 * threads))))
-    tasks = [(i, lo, min(lo + step, (i + 1) * n_case)) for i in range(n_ctrl)
-             for lo in range(i * n_case, (i + 1) * n_case, step)]
+    # tasks of up to one block of lanes each, of consecutive rows that share a kernel
+    # (every built-in law shares one), small enough that both threads stay busy
+    step = max(1, min(G.LANES, -(-n_rows // (2 * threads))))
+    tasks = []
+    first = 0
+    for i in range(1, n_ctrl + 1):
+        if i == n_ctrl or kernels[i] is not kernels[first]:
+            tasks += [(first, lo, min(lo + step, i * n_case))
+                      for lo in range(first * n_case, i * n_case, step)]
+            first = i
 
     delays_rows = np.ascontiguousarray(np.tile(delays, (n_ctrl, 1)))
 
-    work_shape = G.work_shape(sizes)
+    buffer_size = G.buffer_size(sizes, pm.shape[1])
 
     def one(task):
         i, lo, hi = task
         try:
             kernels[i](lo, hi, pm, gr, gb, pl, pd, ps, delays_rows, kind, exc, inputs, rows_in,
                        dt, k_offset, n_steps, k0, ctrl_steps, sampled, states, hist_every, hist,
-                       out, np.zeros(work_shape))
+                       out, np.zeros(buffer_size), np.zeros((sizes["nmem"], G.LANES)))
         except RaildampError:
             raise
         except Exception as err:  # a user's compiled function failed to compile or raised
+            laws = ", ".join(dict.fromkeys(repr(controllers[r // n_case].law.name)
+                                           for r in range(lo, hi)))
             raise SimulationError(
-                f"model {model.name!r}, law {controllers[i].law.name!r}, {damper.name} damper, "
+                f"model {model.name!r}, law {laws}, {damper.name} damper, "
                 f"{sensors.name} sensors: the compiled kernel raised {type(err).__name__}: "
                 f"{exception_summary(err)} (a compiled function must not raise: return NaN, "
                 "and the row is marked diverged)") from None
