@@ -179,6 +179,20 @@ def quarter_outputs_lanes(w, lanes, l, oq, oqd, oqdd, ou, oud, of, op, oout):
     w[(oout + 5) * lanes + l] = w[ou * lanes + l]
 
 
+@jit(forceinline=True, _nrt=False)
+def quarter_damper_measurements_lanes(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om):
+    """``(d, vr, v_body, a_body)`` of the secondary damper on lane ``l`` of the engine's
+    block buffer, from its geometry rows (``R`` at rows ``ogr``, ``B`` at ``ogb``)."""
+    r0, r1 = w[ogr * lanes + l], w[(ogr + 1) * lanes + l]
+    b0, b1 = w[ogb * lanes + l], w[(ogb + 1) * lanes + l]
+    q0, q1 = w[oq * lanes + l], w[(oq + 1) * lanes + l]
+    v0, v1 = w[oqd * lanes + l], w[(oqd + 1) * lanes + l]
+    w[om * lanes + l] = r0 * q0 + r1 * q1
+    w[(om + 1) * lanes + l] = r0 * v0 + r1 * v1
+    w[(om + 2) * lanes + l] = b0 * v0 + b1 * v1
+    w[(om + 3) * lanes + l] = b0 * w[oqh * lanes + l] + b1 * w[(oqh + 1) * lanes + l]
+
+
 class QuarterLateral(VehicleModel):
     """The 2-DOF lateral quarter vehicle of Shiao & Huynh (2024), Eq. 1 and Table 1.
 
@@ -209,7 +223,8 @@ class QuarterLateral(VehicleModel):
     def lane_functions(self) -> dict:
         """The lane forms of the equations, which the engine vectorises across a block's
         lanes (the same arithmetic as :attr:`accelerations` and :attr:`outputs`)."""
-        return {"accelerations": quarter_accelerations_lanes, "outputs": quarter_outputs_lanes}
+        return {"accelerations": quarter_accelerations_lanes, "outputs": quarter_outputs_lanes,
+                "damper_measurements": quarter_damper_measurements_lanes}
 
     def pack(self, params) -> np.ndarray:
         """``[m_c, m_b, k_s, k_p]`` (SI units)."""

@@ -247,25 +247,48 @@ def _measure_adapter(w, lanes, l, oq, oqd, oqdd, ou, oud, op, oout):
             _v(w, oud, NIN, l), _to_end(w, op, l), _v(w, oout, max(1, NMX), l))
 
 
-def _dense_geometry_template(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om):
-    """``(d, vr, v_body, a_body)`` per damper from every column of the geometry rows (row
-    ``ogr + j·NQ + i`` holds ``R[j, i]``), on lane ``l``."""
+def _dense_geometry_template(w, nl, oq, oqd, oqh):
+    """``(d, vr, v_body, a_body)`` per damper into rows ``R_M`` from every column of the
+    geometry rows (row ``R_GR + j·NQ + i`` holds ``R[j, i]``), for every lane at once (the
+    lane loop innermost, so that it vectorises; each sum in the order of the columns)."""
     for j in range(ND):
-        d = 0.0
-        vr = 0.0
-        vb = 0.0
-        ab = 0.0
+        om = R_M + 4 * j
+        for l in range(nl):
+            w[om * LANES + l] = 0.0
+            w[(om + 1) * LANES + l] = 0.0
+            w[(om + 2) * LANES + l] = 0.0
+            w[(om + 3) * LANES + l] = 0.0
         for i in range(NQ):
-            g = w[(ogr + j * NQ + i) * lanes + l]
-            h = w[(ogb + j * NQ + i) * lanes + l]
-            d += g * w[(oq + i) * lanes + l]
-            vr += g * w[(oqd + i) * lanes + l]
-            vb += h * w[(oqd + i) * lanes + l]
-            ab += h * w[(oqh + i) * lanes + l]
-        w[(om + 4 * j) * lanes + l] = d
-        w[(om + 4 * j + 1) * lanes + l] = vr
-        w[(om + 4 * j + 2) * lanes + l] = vb
-        w[(om + 4 * j + 3) * lanes + l] = ab
+            og = (R_GR + j * NQ + i) * LANES
+            ob = (R_GB + j * NQ + i) * LANES
+            for l in range(nl):
+                g = w[og + l]
+                h = w[ob + l]
+                w[om * LANES + l] += g * w[(oq + i) * LANES + l]
+                w[(om + 1) * LANES + l] += g * w[(oqd + i) * LANES + l]
+                w[(om + 2) * LANES + l] += h * w[(oqd + i) * LANES + l]
+                w[(om + 3) * LANES + l] += h * w[(oqh + i) * LANES + l]
+
+
+def _true_block_template(w, nl, oq, oqd, ou, oud):
+    """The true measurement vector of lanes ``0:nl`` into rows ``R_M`` (see
+    :func:`_true_template`), the damper measurements from the dense geometry rows."""
+    GEOMETRY_BLOCK(w, nl, oq, oqd, R_QH)
+    if NMX > 0:
+        for l in range(nl):
+            MEASURE(w, LANES, l, oq, oqd, R_QH, ou, oud, R_PM, R_MX)
+        for i in range(NMX):
+            for l in range(nl):
+                w[(R_M + 4 * ND + i) * LANES + l] = w[(R_MX + i) * LANES + l]
+    if NRA > 0:
+        for j in range(ND):
+            o = (R_M + 4 * ND + NMX + j) * LANES
+            for l in range(nl):
+                w[o + l] = 0.0
+            for i in range(NQ):
+                og = (R_GR + j * NQ + i) * LANES
+                for l in range(nl):
+                    w[o + l] += w[og + l] * w[(R_QH + i) * LANES + l]
 
 
 def _true_template(w, l, oq, oqd, ou, oud):
@@ -284,6 +307,21 @@ def _true_template(w, l, oq, oqd, ou, oud):
             for i in range(NQ):
                 s += w[(R_GR + j * NQ + i) * LANES + l] * w[(R_QH + i) * LANES + l]
             w[(R_M + 4 * ND + NMX + j) * LANES + l] = s
+
+
+def _true_pattern_block_template(w, nl, oq, oqd, ou, oud):
+    """The true measurement vector of lanes ``0:nl`` from the model's lane forms (the
+    damper measurements from the dense rows first, for a model without its own)."""
+    if not LANE_GEOMETRY:
+        GEOMETRY_BLOCK(w, nl, oq, oqd, R_QH)
+    for l in range(nl):
+        TRUE_P(w, l, oq, oqd, ou, oud)
+
+
+@jit(forceinline=True, _nrt=False)
+def _no_geometry(w, lanes, l, oq, oqd, oqh, op, ogr, ogb, om):
+    """The damper measurements of a model whose lane forms have none (made apart)."""
+    return None
 
 
 def _laws_template(w, l, oz, pl, ps, mem, oc):
@@ -305,6 +343,56 @@ def _laws_template(w, l, oz, pl, ps, mem, oc):
                 v = v if v > pl[0] else pl[0]
                 v = v if v < pl[1] else pl[1]
             w[(oc + j) * LANES + l] = v
+
+
+def _lane_law_end(w, nl, law_id, p):
+    """The end of the lane chain of built-in laws: no law has this id (NaN, as the scalar
+    chain gives)."""
+    for j in range(ND):
+        for l in range(nl):
+            w[(R_CL + j) * LANES + l] = math.nan
+
+
+def _lane_law_link_template(w, nl, law_id, p):
+    """One link of the lane chain: this law on every damper of lanes ``0:nl`` (one law
+    and one parameter row for the block: the loop over the lanes vectorises the law's
+    selects) if the id is its own, else the next link."""
+    if law_id == LAW_ID:
+        for j in range(ND):
+            for l in range(nl):
+                o = (R_MM + 4 * j) * LANES + l
+                w[(R_CL + j) * LANES + l] = KERNEL(w[o], w[o + LANES], w[o + 2 * LANES],
+                                                   w[o + 3 * LANES], p)
+    else:
+        NEXT(w, nl, law_id, p)
+
+
+def _lane_laws_template(w, nl, law_id, p):
+    """The lane chain's head: the built-in law ``law_id`` on lanes ``0:nl`` into rows
+    ``R_CL``."""
+    NEXT(w, nl, law_id, p)
+
+
+def _laws_block_template(w, nl, b, oz, pl_all, ps_all, mem, oc, uniform):
+    """The coefficients every damper's law sets on lanes ``0:nl`` (rows ``b + l``), into
+    rows ``oc``: a block that runs one built-in law with one parameter row (``uniform``)
+    runs it across its lanes at once; any other, lane by lane."""
+    if LANE_LAWS_OK and uniform:
+        if PERFECT:  # the perfect chain's measure is a copy
+            for i in range(NM):
+                for l in range(nl):
+                    w[(R_MM + i) * LANES + l] = w[(R_M + i) * LANES + l]
+        else:
+            for l in range(nl):
+                SMEASURE(_v(w, R_M, NMT, l), _v(w, oz, NZ, l), ND * NZD, mem[:, l],
+                         ps_all[b + l], _v(w, R_MM, NM, l))
+        LANE_LAWS(w, nl, int(pl_all[b, LAW_ID_SLOT]), pl_all[b])
+        for j in range(ND):
+            for l in range(nl):
+                w[(oc + j) * LANES + l] = w[(R_CL + j) * LANES + l]
+    else:
+        for l in range(nl):
+            LAWS(w, l, oz, pl_all[b + l], ps_all[b + l], mem[:, l], oc)
 
 
 def _forces_template(w, l, oz, pd, odz, rates, hs):
@@ -344,8 +432,27 @@ def _forces_template(w, l, oz, pd, odz, rates, hs):
             w[(odz + ND * NZD + NZS + j) * LANES + l] = f * vr
 
 
-def _deriv_template(w, nl, pat, b, oq, oqd, oz, ou, oud, sampled, pl_all, pd_all, ps_all,
-                    mem, oa, odz, hs):
+def _forces_block_template(w, nl, b, oz, pd_all, odz, rates, hs, uniform_pd):
+    """:func:`_forces_template` on lanes ``0:nl`` (rows ``b + l``): a damper without states
+    and with one parameter row for the block runs across its lanes at once."""
+    if NZD == 0 and not ADVANCE_STATES and uniform_pd:
+        pd = pd_all[b]
+        for j in range(ND):
+            for l in range(nl):
+                d = w[(R_M + 4 * j) * LANES + l]
+                vr = w[(R_M + 4 * j + 1) * LANES + l]
+                f, ce = DFORCE(w[(R_C + j) * LANES + l], d, vr, w, 0, pd)
+                w[(R_F + j) * LANES + l] = f
+                w[(R_CEFF + j) * LANES + l] = ce
+                if rates:
+                    w[(odz + NZS + j) * LANES + l] = f * vr
+    else:
+        for l in range(nl):
+            FORCES(w, l, oz, pd_all[b + l], odz, rates, hs)
+
+
+def _deriv_template(w, nl, pat, uniform, uniform_pd, b, oq, oqd, oz, ou, oud, sampled, pl_all, pd_all,
+                    ps_all, mem, oa, odz, hs):
     """The derivatives of lanes ``0:nl`` (rows ``b + l`` of the batch) at one RK4 stage
     ``hs`` after the step's start, from the state in rows ``oq``, ``oqd``, ``oz`` and the
     inputs in ``ou``, ``oud``: ``q̈`` into rows ``oa``, ``ż`` into rows ``odz`` (``q̇`` is
@@ -353,20 +460,16 @@ def _deriv_template(w, nl, pat, b, oq, oqd, oz, ou, oud, sampled, pl_all, pd_all
     (``pat``: every lane fits them) vectorise across the lanes, while a law's or a
     damper's branches run lane by lane."""
     if PATTERN and pat:
-        for l in range(nl):
-            TRUE_P(w, l, oq, oqd, ou, oud)
+        TRUE_PB(w, nl, oq, oqd, ou, oud)
     else:
-        for l in range(nl):
-            TRUE(w, l, oq, oqd, ou, oud)
+        TRUE_BLOCK(w, nl, oq, oqd, ou, oud)
     if sampled:
         for j in range(ND):
             for l in range(nl):
                 w[(R_C + j) * LANES + l] = w[(R_C_HOLD + j) * LANES + l]
     else:
-        for l in range(nl):
-            LAWS(w, l, oz, pl_all[b + l], ps_all[b + l], mem[:, l], R_C)
-    for l in range(nl):
-        FORCES(w, l, oz, pd_all[b + l], odz, True, hs)
+        LAWS_BLOCK(w, nl, b, oz, pl_all, ps_all, mem, R_C, uniform)
+    FORCES_BLOCK(w, nl, b, oz, pd_all, odz, True, hs, uniform_pd)
     if PATTERN and pat:
         for l in range(nl):
             ACCEL_P(w, LANES, l, oq, oqd, ou, oud, R_F, R_PM, oa)
@@ -377,6 +480,21 @@ def _deriv_template(w, nl, pat, b, oq, oqd, oz, ou, oud, sampled, pl_all, pd_all
         for l in range(nl):
             SDERIV(_v(w, R_M, NMT, l), _v(w, oz, NZ, l), ND * NZD, mem[:, l], ps_all[b + l],
                    _v(w, odz, NZ, l))
+
+
+def _stage_deriv_template(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all,
+                          ps_all, mem, hs):
+    """:func:`_deriv_template` on the stage rows (a compiled call, made once)."""
+    DERIV(w, nl, pat, uniform, uniform_pd, b, R_SQ, R_SQD, R_SZ, R_UE, R_UDE, sampled, pl_all,
+          pd_all, ps_all, mem, R_AE, R_ZE, hs)
+
+
+@jit(forceinline=True, _nrt=False)
+def _copy_rows(w, nl, source, target, n):
+    """Rows ``source:source + n`` of lanes ``0:nl`` into rows ``target:target + n``."""
+    for i in range(n):
+        for l in range(nl):
+            w[(target + i) * LANES + l] = w[(source + i) * LANES + l]
 
 
 def _finish_template(w, l, r, fail, k_done, k0, mem, states, out):
@@ -491,6 +609,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
     is_sine = kind == EXC_SINE
     for i in range(NZ):  # derivatives nobody writes stay 0
         for l in range(LANES):
+            w[(R_ZE + i) * LANES + l] = 0.0
             w[(R_Z1 + i) * LANES + l] = 0.0
             w[(R_Z2 + i) * LANES + l] = 0.0
             w[(R_Z3 + i) * LANES + l] = 0.0
@@ -498,6 +617,22 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
     for b in range(lo, hi, LANES):
         nl = min(LANES, hi - b)
         pat = True
+        # one built-in law and one parameter row for the whole block: the laws run across
+        # its lanes at once (NaN equals NaN here: an unused slot)
+        uniform = True
+        for l in range(1, nl):
+            for i in range(pl_all.shape[1]):
+                x = pl_all[b + l, i]
+                y = pl_all[b, i]
+                if x != y and not (x != x and y != y):
+                    uniform = False
+        uniform_pd = True
+        for l in range(1, nl):
+            for i in range(pd_all.shape[1]):
+                x = pd_all[b + l, i]
+                y = pd_all[b, i]
+                if x != y and not (x != x and y != y):
+                    uniform_pd = False
         for l in range(nl):
             r = b + l
             for i in range(n_pm):
@@ -561,9 +696,12 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                                                  t + dt, tl + dt, inv_half, _v(w, R_U, NIN, l),
                                                  _v(w, R_UD, NIN, l))
             if hold or (SAMPLES and not sampled):  # perfect sensors sample nothing
+                if PATTERN and pat:
+                    TRUE_PB(w, nl, R_Q, R_QD, R_U0, R_UD0)
+                else:
+                    TRUE_BLOCK(w, nl, R_Q, R_QD, R_U0, R_UD0)
                 for l in range(nl):
                     r = b + l
-                    TRUE(w, l, R_Q, R_QD, R_U0, R_UD0)
                     if COMMANDS:  # what the laws commanded from the outputs held until now
                         if sampled:
                             for j in range(ND):
@@ -574,18 +712,38 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                             ps_all[r], kg, _v(w, R_C_CMD, ND, l))
                     if hold:
                         LAWS(w, l, R_Z, pl_all[r], ps_all[r], mem[:, l], R_C_HOLD)
-            # RK4; the rate of q at a stage is that stage's q̇ (kept as v2, v3 for the sum)
-            DERIV(w, nl, pat, b, R_Q, R_QD, R_Z, R_U0, R_UD0, sampled, pl_all, pd_all, ps_all,
-                  mem, R_A1, R_Z1, 0.0)
+            # RK4; the rate of q at a stage is that stage's q̇ (kept as v2, v3 for the sum).
+            # Each stage is evaluated by one compiled call on the stage rows (R_SQ, R_SQD,
+            # R_SZ; inputs R_UE, R_UDE; rates out in R_AE, R_ZE): the model, laws and
+            # dampers are compiled once, not once per stage
+            _copy_rows(w, nl, R_Q, R_SQ, NQ)
+            _copy_rows(w, nl, R_QD, R_SQD, NQ)
+            _copy_rows(w, nl, R_Z, R_SZ, NZ)
+            _copy_rows(w, nl, R_U0, R_UE, NIN)
+            _copy_rows(w, nl, R_UD0, R_UDE, NIN)
+            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                        0.0)
+            _copy_rows(w, nl, R_AE, R_A1, NQ)
+            _copy_rows(w, nl, R_ZE, R_Z1, NZ)
             STAGE(w, nl, R_QD, R_A1, R_Z1, half, R_VQ)
-            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_UM, R_UDM, sampled, pl_all, pd_all,
-                  ps_all, mem, R_A2, R_Z2, half)
+            _copy_rows(w, nl, R_UM, R_UE, NIN)
+            _copy_rows(w, nl, R_UDM, R_UDE, NIN)
+            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                        half)
+            _copy_rows(w, nl, R_AE, R_A2, NQ)
+            _copy_rows(w, nl, R_ZE, R_Z2, NZ)
             STAGE(w, nl, R_SQD, R_A2, R_Z2, half, R_V2)
-            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_UM, R_UDM, sampled, pl_all, pd_all,
-                  ps_all, mem, R_A3, R_Z3, half)
+            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                        half)
+            _copy_rows(w, nl, R_AE, R_A3, NQ)
+            _copy_rows(w, nl, R_ZE, R_Z3, NZ)
             STAGE(w, nl, R_SQD, R_A3, R_Z3, dt, R_V3)
-            DERIV(w, nl, pat, b, R_SQ, R_SQD, R_SZ, R_U, R_UD, sampled, pl_all, pd_all, ps_all,
-                  mem, R_A4, R_Z4, dt)
+            _copy_rows(w, nl, R_U, R_UE, NIN)
+            _copy_rows(w, nl, R_UD, R_UDE, NIN)
+            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                        dt)
+            _copy_rows(w, nl, R_AE, R_A4, NQ)
+            _copy_rows(w, nl, R_ZE, R_Z4, NZ)
             for i in range(NQ):
                 for l in range(nl):
                     o = i * LANES + l
@@ -604,18 +762,15 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             # end of step: the law at the new state with the held acceleration of the step's
             # start, the coefficient applied there, the new held acceleration
             if PATTERN and pat:
-                for l in range(nl):
-                    TRUE_P(w, l, R_Q, R_QD, R_U, R_UD)
+                TRUE_PB(w, nl, R_Q, R_QD, R_U, R_UD)
             else:
-                for l in range(nl):
-                    TRUE(w, l, R_Q, R_QD, R_U, R_UD)
+                TRUE_BLOCK(w, nl, R_Q, R_QD, R_U, R_UD)
             if sampled:
                 for j in range(ND):
                     for l in range(nl):
                         w[(R_C + j) * LANES + l] = w[(R_C_HOLD + j) * LANES + l]
             else:
-                for l in range(nl):
-                    LAWS(w, l, R_Z, pl_all[b + l], ps_all[b + l], mem[:, l], R_C)
+                LAWS_BLOCK(w, nl, b, R_Z, pl_all, ps_all, mem, R_C, uniform)
             if ADVANCE_STATES:  # the damper's states along the accepted motion
                 for l in range(nl):
                     for j in range(ND):
@@ -623,8 +778,7 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                                  w[(R_M0 + 4 * j) * LANES + l], w[(R_M0 + 4 * j + 1) * LANES + l],
                                  w[(R_M + 4 * j) * LANES + l], w[(R_M + 4 * j + 1) * LANES + l],
                                  dt, _v(w, R_Z, NZ, l), j * NZD, pd_all[b + l])
-            for l in range(nl):
-                FORCES(w, l, R_Z, pd_all[b + l], R_Z1, False, 0.0)
+            FORCES_BLOCK(w, nl, b, R_Z, pd_all, R_Z1, False, 0.0, uniform_pd)
             if PATTERN and pat:
                 for l in range(nl):
                     ACCEL_P(w, LANES, l, R_Q, R_QD, R_U, R_UD, R_F, R_PM, R_QH)
@@ -690,8 +844,11 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
 # the pieces each kernel is made of (rebound per structure in build)
 INPUTS = _placeholder
 GEOMETRY = _placeholder  #: damper measurements on a lane: the dense rows, or the model's
-TRUE = _placeholder
-TRUE_P = _placeholder  #: TRUE from the model's lane forms
+TRUE_BLOCK = _placeholder  #: the true measurements of a block's lanes (dense geometry)
+GEOMETRY_BLOCK = _placeholder
+TRUE_P = _placeholder  #: the true measurements of a lane from the model's lane forms
+TRUE_PB = _placeholder  #: TRUE_P on a block's lanes
+LANE_GEOMETRY = False  #: the model's lane forms give the damper measurements
 ACCEL_L = _placeholder  #: the model's accelerations on a lane (its scalar function)
 OUTPUTS_L = _placeholder
 ACCEL_P = _placeholder  #: the model's lane forms (a linear model's sums over its pattern)
@@ -699,10 +856,20 @@ OUTPUTS_P = _placeholder
 PATTERN = False  #: the model has lane forms (ONLY_PATTERN tells when a row fits them)
 ONLY_PATTERN = _placeholder
 FORCES = _placeholder
+FORCES_BLOCK = _placeholder  #: the damper forces of a block's lanes
 STAGE = _placeholder
+STAGE_DERIV = _placeholder  #: the derivatives at a stage (a compiled call)
 SINE_INPUTS = _placeholder
 FINISH = _placeholder
 ACCUMULATE = _placeholder
+LAWS_BLOCK = _placeholder  #: the laws of a block (across its lanes, or lane by lane)
+LANE_LAWS = _placeholder  #: the lane chain of the built-in laws (a compiled call)
+LANE_LAWS_OK = False  #: the kernel runs the built-in laws (not a user's)
+PERFECT = False  #: perfect sensors (their measure is a copy)
+LAW_ID = -1  #: a link's law id (the lane chain)
+LAW_ID_SLOT = 0  #: where a built-in law's row holds its id (control.dispatch)
+KERNEL = _placeholder  #: a link's law
+NEXT = _placeholder  #: the next link
 
 #: The rows of the block buffer (:func:`buffer_rows`), rebound per structure.
 ROW_NAMES = ("R_Q", "R_QD", "R_Z", "R_SQ", "R_SQD", "R_SZ", "R_A1", "R_A2", "R_A3", "R_A4",
@@ -710,13 +877,15 @@ ROW_NAMES = ("R_Q", "R_QD", "R_Z", "R_SQ", "R_SQD", "R_SZ", "R_A1", "R_A2", "R_A
              "R_F", "R_U", "R_UD", "R_MX", "R_M", "R_MM", "R_SIG", "R_ENERGY_K0", "R_U0",
              "R_UD0", "R_UM", "R_UDM", "R_CEFF", "R_M0", "R_C0", "R_ZW", "R_SIN", "R_COS",
              "R_C_CMD", "R_ALIVE", "R_OK", "R_BOUND", "R_A_BOUND", "R_OMEGA", "R_ROT_C",
-             "R_ROT_S", "R_AW", "R_CMIN", "R_CMAX", "R_ACC", "R_GR", "R_GB", "R_PM")
+             "R_ROT_S", "R_AW", "R_CMIN", "R_CMAX", "R_CL", "R_UE", "R_UDE", "R_AE", "R_ZE",
+             "R_ACC", "R_GR", "R_GB", "R_PM")
 R_Q = R_QD = R_Z = R_SQ = R_SQD = R_SZ = R_A1 = R_A2 = R_A3 = R_A4 = 0
 R_Z1 = R_Z2 = R_Z3 = R_Z4 = R_V2 = R_V3 = R_VQ = R_QH = R_C_HOLD = R_C = 0
 R_F = R_U = R_UD = R_MX = R_M = R_MM = R_SIG = R_ENERGY_K0 = R_U0 = 0
 R_UD0 = R_UM = R_UDM = R_CEFF = R_M0 = R_C0 = R_ZW = R_SIN = R_COS = 0
 R_C_CMD = R_ALIVE = R_OK = R_BOUND = R_A_BOUND = R_OMEGA = R_ROT_C = 0
-R_ROT_S = R_AW = R_CMIN = R_CMAX = R_ACC = R_GR = R_GB = R_PM = 0
+R_ROT_S = R_AW = R_CMIN = R_CMAX = R_CL = R_UE = R_UDE = R_AE = R_ZE = 0
+R_ACC = R_GR = R_GB = R_PM = 0
 NZ = 1  #: z's length: the damper states, the sensor states, each damper's energy
 O_E = 0  #: where the energies start in z
 NX = 2  #: the RK4 state's length (q, q̇, z)
@@ -753,6 +922,7 @@ def buffer_rows(sizes: dict[str, int]) -> dict[str, int]:
                "R_SIG": sizes["nout"], "R_ENERGY_K0": nd, "R_U0": nin, "R_UD0": nin,
                "R_UM": nin, "R_UDM": nin, "R_CEFF": nd, "R_M0": sizes["nm"], "R_C0": nd,
                "R_ZW": nz, "R_SIN": nin, "R_COS": nin, "R_C_CMD": nd,
+               "R_CL": nd, "R_UE": nin, "R_UDE": nin, "R_AE": nq, "R_ZE": nz,
                "R_ACC": sizes["n_out"], "R_GR": nd * nq, "R_GB": nd * nq, "R_PM": 0}
     rows, row = {}, 0
     for name in ROW_NAMES:
@@ -831,7 +1001,8 @@ def build(model, law, damper, sensors):
     import hashlib
 
     from ..control import UserLaw
-    from ..control.dispatch import law_of_row
+    from ..control.base import list_laws
+    from ..control.dispatch import LAW_ID_SLOT, law_of_row
     from ..control.vector import VectorLaw
 
     user = isinstance(law, (UserLaw, VectorLaw))
@@ -895,14 +1066,17 @@ def build(model, law, damper, sensors):
         accel_l = make(_accel_adapter, "accel_l")
         outputs_l = make(_outputs_adapter, "outputs_l")
         measure_l = make(_measure_adapter, "measure_l") if sizes["nmx"] else _placeholder
-        geometry = make(_dense_geometry_template, "geometry")
-        true = make(_true_template, "true", GEOMETRY=geometry, MEASURE=measure_l)
+        geometry_block = make(_dense_geometry_template, "geometry")
+        true = make(_true_block_template, "true", GEOMETRY_BLOCK=geometry_block,
+                    MEASURE=measure_l)
         lane = getattr(model, "lane_functions", None)
         lane = lane() if lane is not None else None
         if lane is not None:
-            true_p = make(_true_template, "true_p",
-                          GEOMETRY=lane.get("damper_measurements") or geometry,
+            own = lane.get("damper_measurements")
+            true_p = make(_true_template, "true_p", GEOMETRY=own or _no_geometry,
                           MEASURE=lane.get("measurements") or measure_l)
+            true_p = make(_true_pattern_block_template, "true_pb", TRUE_P=true_p,
+                          LANE_GEOMETRY=own is not None)
             fixed.update(PATTERN=True, ACCEL_P=lane["accelerations"],
                          OUTPUTS_P=lane["outputs"],
                          ONLY_PATTERN=lane.get("only_pattern") or _always)
@@ -910,16 +1084,31 @@ def build(model, law, damper, sensors):
             true_p = _placeholder
             fixed.update(PATTERN=False, ACCEL_P=_placeholder, OUTPUTS_P=_placeholder,
                          ONLY_PATTERN=_always)
-        fixed.update(TRUE=true, TRUE_P=true_p, ACCEL_L=accel_l, OUTPUTS_L=outputs_l,
+        fixed.update(TRUE_BLOCK=true, TRUE_PB=true_p, ACCEL_L=accel_l, OUTPUTS_L=outputs_l,
                      INPUTS=inputs)
         laws = make(_laws_template, "laws")
+        if not user:  # the built-in laws across a block's lanes: a chain of lane loops,
+            # compiled once and called (not inlined: it would be five copies of every law)
+            link = make(_lane_law_end, "lane_law_end")
+            for built_in in reversed(list_laws()):
+                link = make(_lane_law_link_template, f"lane_law_{built_in.law_id}",
+                            LAW_ID=built_in.law_id, KERNEL=built_in.kernel, NEXT=link)
+            lane_laws = make(_lane_laws_template, "lane_laws", inline=False, NEXT=link)
+        else:
+            lane_laws = _placeholder
+        laws_block = make(_laws_block_template, "laws_block", LAWS=laws, LANE_LAWS=lane_laws,
+                          LANE_LAWS_OK=not user, PERFECT=bool(sensors.is_perfect),
+                          LAW_ID_SLOT=LAW_ID_SLOT)
         forces = make(_forces_template, "forces")
-        deriv = make(_deriv_template, "deriv", LAWS=laws, FORCES=forces)
+        forces_block = make(_forces_block_template, "forces_block", FORCES=forces)
+        deriv = make(_deriv_template, "deriv", LAWS=laws, LAWS_BLOCK=laws_block,
+                     FORCES_BLOCK=forces_block)
+        stage_deriv = make(_stage_deriv_template, "stage_deriv", inline=False, DERIV=deriv)
         stage = make(_stage_state_template, "stage")
         sine = make(_sine_inputs_template, "sine")
         finish = make(_finish_template, "finish")
         acc = make(_accumulate_template, "acc")
-        kernel = make(_batch_template, "batch", inline=False, DERIV=deriv, STAGE=stage,
+        kernel = make(_batch_template, "batch", inline=False, STAGE_DERIV=stage_deriv, STAGE=stage,
                       SINE_INPUTS=sine, FINISH=finish, ACCUMULATE=acc)
         _KERNELS[key] = kernel
         return kernel
