@@ -1,0 +1,401 @@
+"""The engine calls of ``raildamp explore``: a state in, the numbers of every view out.
+
+:func:`compute` runs the stepped-sine sweep of passive and the state's laws (exactly what
+``raildamp sweep`` runs for the same options: :func:`~raildamp.excitation.frequency_grid`,
+:func:`~raildamp.simulate.simulate` with the state's parameter set) and one run at the
+state's history frequency with time histories. :class:`Engine` serialises the calls (one
+compiled batch at a time: numba's thread pool is not re-entrant) and drops superseded
+work: each change of a page takes a ticket, and a call whose ticket is no longer its page's
+latest stops at its next chunk (:class:`Superseded`) and returns nothing, so a stale result
+never overwrites a newer one.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import RaildampError
+from .state import ExploreState, selectable_laws
+
+__all__ = ["REFERENCE_LAW", "TABLE_METRICS", "Answer", "Superseded", "Engine", "compute",
+           "law_table", "best_laws", "recompute_selector", "warm_up", "HISTORY_PERIODS"]
+
+#: Every view compares against this law.
+REFERENCE_LAW = "passive"
+#: The table's figures: (key, label, column, reduction over the band). Lower is better.
+TABLE_METRICS = (
+    ("mean_transmissibility", "mean H", "transmissibility", "mean"),
+    ("max_transmissibility", "peak H", "transmissibility", "max"),
+    ("mean_rms_acceleration_m_s2", "mean a rms [m/s²]", "rms_acceleration_m_s2", "mean"),
+    ("max_rms_displacement_m", "peak y rms [m]", "rms_displacement_m", "max"),
+    ("max_rms_stroke_m", "peak stroke rms [m]", "rms_stroke_m", "max"),
+)
+#: The time-history views show the last this many periods of their run.
+HISTORY_PERIODS = 3
+#: The history run lasts this long before those periods (at most the state's duration) [s].
+_HISTORY_LEAD_S = 20.0
+#: Most points kept per history signal.
+_HISTORY_POINTS = 1500
+#: Chunks of a sweep (a superseded call stops between two).
+_CHUNKS = 4
+
+
+class Superseded(RaildampError):
+    """A newer change of the same page arrived; this call's result is not wanted."""
+
+
+@dataclass
+class Answer:
+    """The numbers of every view for one state.
+
+    Attributes
+    ----------
+    state : ExploreState
+        What was computed.
+    laws : tuple of str
+        The rows: passive, then the state's laws.
+    frequency_hz : ndarray
+        The sweep's frequencies [Hz].
+    columns : dict of str to ndarray
+        The sweep's columns (as ``raildamp sweep`` writes them), one row per law and
+        frequency.
+    history : dict of str to dict
+        Per law: ``time_s``, ``y1_m``, ``yw_m``, ``stroke_m``, ``vr_m_s``, ``force_n``
+        over the last :data:`HISTORY_PERIODS` periods at ``state.history_frequency_hz``.
+    table : list of dict
+        :func:`law_table` of the columns.
+    elapsed_s : float
+        Wall time of the engine calls [s].
+    """
+
+    state: ExploreState
+    laws: tuple[str, ...]
+    frequency_hz: np.ndarray
+    columns: dict[str, np.ndarray]
+    history: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    table: list[dict] = field(default_factory=list)
+    elapsed_s: float = 0.0
+
+    def metric(self, law: str, column: str) -> np.ndarray:
+        """One column of one law over the band.
+
+        Parameters
+        ----------
+        law : str
+            A row's law.
+        column : str
+            A sweep column (``transmissibility``, ``rms_velocity_m_s`` ...).
+
+        Returns
+        -------
+        ndarray
+            Its values, in the order of :attr:`frequency_hz`.
+        """
+        mask = self.columns["law"] == law
+        return np.asarray(self.columns[column][mask], dtype=float)
+
+
+def law_table(columns: dict, laws) -> list[dict]:
+    """The table beside the plots: per law, the figures of :data:`TABLE_METRICS`.
+
+    Parameters
+    ----------
+    columns : dict of str to array_like
+        Sweep columns (``law`` and the metric columns), e.g. ``SweepResult.columns()`` or
+        the rows of ``raildamp sweep --out x.json`` turned into columns.
+    laws : sequence of str
+        The laws, in the table's order.
+
+    Returns
+    -------
+    list of dict
+        ``{"law": name, key: value, ...}`` per law.
+
+    Raises
+    ------
+    RaildampError
+        A law has no rows.
+    """
+    names = np.asarray(columns["law"])
+    out = []
+    for law in laws:
+        mask = names == law
+        if not mask.any():
+            raise RaildampError(f"no rows for law {law!r}")
+        row: dict = {"law": law}
+        for key, _, column, how in TABLE_METRICS:
+            values = np.asarray(columns[column], dtype=float)[mask]
+            row[key] = float(values.mean() if how == "mean" else values.max())
+        out.append(row)
+    return out
+
+
+def best_laws(table: list[dict]) -> dict[str, str]:
+    """The law with the lowest value of each figure.
+
+    Parameters
+    ----------
+    table : list of dict
+        :func:`law_table`'s rows.
+
+    Returns
+    -------
+    dict of str to str
+        Figure key to law name.
+    """
+    return {key: min(table, key=lambda r: r[key])["law"] for key, *_ in TABLE_METRICS}
+
+
+def _simulation_kwargs(state: ExploreState) -> dict:
+    return dict(duration=state.duration_s, dt=state.dt_s, evaluation=state.evaluation,
+                controller_period=state.controller_period_s, model=state.model)
+
+
+def compute(state: ExploreState, *, progress: Callable[[int, int], None] | None = None
+            ) -> Answer:
+    """Run every view's engine call for ``state``.
+
+    Parameters
+    ----------
+    state : ExploreState
+        What to compute.
+    progress : callable, optional
+        ``progress(done, total)`` between chunks; raising in it (e.g. :class:`Superseded`)
+        stops the call.
+
+    Returns
+    -------
+    Answer
+        The sweep's columns, the histories and the table.
+    """
+    from ..excitation import SteppedSine, frequency_grid
+    from ..simulate import simulate
+    from ..studies.sweep import SweepResult
+
+    t0 = time.perf_counter()
+    laws = (REFERENCE_LAW, *state.laws)
+    params = state.parameters()
+    freqs = frequency_grid(state.fmin_hz, state.fmax_hz, state.count, log=state.log)
+    total = _CHUNKS + 1
+    step = progress or (lambda done, total: None)
+
+    result = simulate(list(laws), SteppedSine(freqs, amplitude=state.amplitude_m), params=params,
+                      chunks=_CHUNKS, progress=lambda done, n: step(done * _CHUNKS // n, total),
+                      **_simulation_kwargs(state))
+    columns = SweepResult(result=result, params=params, selectors={}).columns()
+    history = _histories(state, laws, params)
+    step(total, total)
+    return Answer(state=state, laws=laws, frequency_hz=np.asarray(freqs), columns=columns,
+                  history=history, table=law_table(columns, laws),
+                  elapsed_s=time.perf_counter() - t0)
+
+
+def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndarray]]:
+    """The last periods of a run at the history frequency, per law."""
+    from ..excitation import SteppedSine
+    from ..simulate import simulate
+
+    f = state.history_frequency_hz
+    window_s = HISTORY_PERIODS / f
+    duration = min(state.duration_s, _HISTORY_LEAD_S + window_s)
+    window_s = min(window_s, duration)
+    kwargs = _simulation_kwargs(state) | {"duration": duration}
+    n_window = max(1, round(window_s / state.dt_s))
+    every = max(1, n_window // _HISTORY_POINTS)
+    result = simulate(list(laws), SteppedSine([f], amplitude=state.amplitude_m), params=params,
+                      history_every=every, **kwargs)
+    out = {}
+    for law in laws:
+        h = result.history_of(law)
+        keep = h["time_s"] >= h["time_s"][-1] - window_s
+        vr = h["v1_m_s"] - h["v2_m_s"]
+        out[law] = {"time_s": h["time_s"][keep], "y1_m": h["y1_m"][keep],
+                    "yw_m": h["yw_m"][keep], "stroke_m": (h["y1_m"] - h["y2_m"])[keep],
+                    "vr_m_s": vr[keep], "force_n": (h["c_n_s_m"] * vr)[keep],
+                    "c_n_s_m": h["c_n_s_m"][keep]}
+    return out
+
+
+def recompute_selector(state: ExploreState, selector: str) -> float:
+    """The crossover of a mixed law's component laws under the state's parameters (the
+    one policy of :mod:`raildamp.studies.selector`: the paper's protocol).
+
+    Parameters
+    ----------
+    state : ExploreState
+        The current setting.
+    selector : {"fc_hz", "fcn_hz"}
+        The selector frequency to recompute.
+
+    Returns
+    -------
+    float
+        The crossover [Hz].
+
+    Raises
+    ------
+    ParameterError
+        No crossover in the protocol's band (the selector module's message).
+    """
+    from ..control import get_law, list_laws
+    from ..errors import ParameterError
+    from ..studies.selector import resolve_selector_frequencies
+
+    users = [l for l in list_laws() if l.selector == selector]
+    if not users:
+        raise ParameterError(f"no law reads {selector!r}")
+    params = state.parameters().replace(**{selector: None})
+    resolved, _ = resolve_selector_frequencies([get_law(users[0].name)], params,
+                                               model=state.model)
+    return float(getattr(resolved.control, selector))
+
+
+def warm_up(*, say: Callable[[str], None] = lambda text: None) -> float:
+    """Compile (or load from numba's cache) the kernels the page runs: the sweep and the
+    history kernels of every built-in law on the default setting.
+
+    Parameters
+    ----------
+    say : callable
+        Called with a line of progress.
+
+    Returns
+    -------
+    float
+        The time it took [s].
+    """
+    t0 = time.perf_counter()
+    laws = [REFERENCE_LAW, *selectable_laws()]
+    state = ExploreState()
+    from ..excitation import SteppedSine, frequency_grid
+    from ..simulate import simulate
+
+    params = state.parameters()
+    say(f"compiling the sweep kernels of {len(laws)} laws (once; cached on disk)")
+    simulate(laws, SteppedSine(frequency_grid(1.0, 2.0, 8)), params=params, duration=0.01)
+    say("compiling the time-history kernels")
+    simulate(laws, SteppedSine([1.5]), params=params, duration=0.01, history_every=1)
+    say("running the default view")
+    compute(state)
+    return time.perf_counter() - t0
+
+
+class Engine:
+    """One engine shared by the page's requests: one call at a time, superseded calls
+    dropped (module docstring).
+
+    Parameters
+    ----------
+    runner : callable, optional
+        ``runner(state, progress=...) -> Answer`` (default :func:`compute`).
+    """
+
+    def __init__(self, *, runner: Callable[..., Answer] = compute):
+        self._runner = runner
+        self._lock = threading.Lock()
+        self._guard = threading.Lock()
+        self._latest: dict[str, int] = {}
+        self._count = 0
+        self.progress: dict[str, tuple[int, int]] = {}
+
+    def ticket(self, client: str) -> int:
+        """A new ticket for ``client``'s latest change (older tickets become stale).
+
+        Parameters
+        ----------
+        client : str
+            The page's id.
+
+        Returns
+        -------
+        int
+            The ticket.
+        """
+        with self._guard:
+            self._count += 1
+            self._latest[client] = self._count
+            return self._count
+
+    def is_latest(self, client: str, ticket: int) -> bool:
+        """Whether ``ticket`` is still ``client``'s latest.
+
+        Parameters
+        ----------
+        client : str
+            The page's id.
+        ticket : int
+            A ticket of :meth:`ticket`.
+
+        Returns
+        -------
+        bool
+            True if no newer change of that page arrived.
+        """
+        return self._latest.get(client) == ticket
+
+    def call(self, client: str, ticket: int, function: Callable, *args, **kwargs):
+        """Run ``function(*args, **kwargs)`` alone, unless superseded first.
+
+        Parameters
+        ----------
+        client : str
+            The page's id.
+        ticket : int
+            The change's ticket.
+        function : callable
+            What to run (it may take ``progress=``).
+        *args, **kwargs
+            Its arguments.
+
+        Returns
+        -------
+        object
+            What it returns.
+
+        Raises
+        ------
+        Superseded
+            A newer change of the page arrived before or while it ran.
+        """
+        with self._lock:
+            if not self.is_latest(client, ticket):
+                raise Superseded("a newer change arrived")
+            return function(*args, **kwargs)
+
+    def compute(self, client: str, ticket: int, state: ExploreState) -> Answer:
+        """:func:`compute` for ``state`` under :meth:`call`, stopping between chunks when
+        superseded; its progress is kept in :attr:`progress` under ``client``.
+
+        Parameters
+        ----------
+        client : str
+            The page's id.
+        ticket : int
+            The change's ticket.
+        state : ExploreState
+            What to compute.
+
+        Returns
+        -------
+        Answer
+            The numbers.
+
+        Raises
+        ------
+        Superseded
+            A newer change arrived; nothing is returned.
+        """
+        def progress(done: int, total: int) -> None:
+            self.progress[client] = (done, total)
+            if not self.is_latest(client, ticket):
+                raise Superseded("a newer change arrived")
+
+        answer = self.call(client, ticket, self._runner, state, progress=progress)
+        if not self.is_latest(client, ticket):
+            raise Superseded("a newer change arrived")
+        return answer
