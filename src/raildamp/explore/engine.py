@@ -244,11 +244,12 @@ def recompute_selector(state: ExploreState, selector: str) -> float:
     """
     from ..control import get_law, list_laws
     from ..errors import ParameterError
-    from ..studies.selector import resolve_selector_frequencies
+    from ..studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ, resolve_selector_frequencies
 
+    if selector not in PAPER_SELECTOR_FREQUENCIES_HZ:
+        raise ParameterError(f"{selector!r} is not a selector frequency set by a crossover "
+                             f"({', '.join(PAPER_SELECTOR_FREQUENCIES_HZ)} are)")
     users = [l for l in list_laws() if l.selector == selector]
-    if not users:
-        raise ParameterError(f"no law reads {selector!r}")
     params = state.parameters().replace(**{selector: None})
     resolved, _ = resolve_selector_frequencies([get_law(users[0].name)], params,
                                                model=state.model)

@@ -34,15 +34,24 @@ class Server:
 
         if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
             raise ConfigError(f"--port must be a whole number in [0, 65535], got {port!r}")
+        import socket
+
+        # bound here, so that a busy port is one clear error (werkzeug would exit)
+        sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
         try:
-            self._server = _make(HOST, port, wsgi_app, threaded=True)
+            sock.bind((HOST, port))
+            sock.listen(128)
+            self._port = int(sock.getsockname()[1])
+            self._server = _make(HOST, self._port, wsgi_app, threaded=True, fd=sock.fileno())
         except OSError as exc:
             raise ConfigError(f"cannot listen on {HOST}:{port}: {exc.strerror or exc}") from None
+        finally:
+            sock.close()  # werkzeug serves on its own duplicate of the socket
 
     @property
     def port(self) -> int:
         """The port actually bound."""
-        return int(self._server.server_port)
+        return self._port
 
     @property
     def url(self) -> str:

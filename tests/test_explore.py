@@ -1,0 +1,316 @@
+"""raildamp explore without a browser: state and URL codec, slider ranges, engine calls,
+superseded calls, figures, export (the command is run and compared), the CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from raildamp.control import list_laws
+from raildamp.errors import ConfigError, ParameterError, UnknownNameError
+from raildamp.explore import engine as eng
+from raildamp.explore.export import parameter_toml, sweep_argv, sweep_command
+from raildamp.explore.state import (MAX_LAWS, ExploreState, parameter_controls,
+                                    selectable_laws, state_from_query)
+from raildamp.parameters.sets import PARAMETER_UNITS
+from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
+
+#: A short, cheap setting (the engine's numbers do not depend on the page).
+QUICK = dict(duration_s=2.0, count=6, fmin_hz=0.5, fmax_hz=15.0)
+
+
+def _controls():
+    return {c.key: c for c in parameter_controls()}
+
+
+# -- sliders from the laws' declarations -------------------------------------------------------
+
+def test_every_declared_law_parameter_has_a_slider_with_its_unit():
+    controls = _controls()
+    fields = {c.field for c in controls.values()}
+    for law in list_laws():
+        for name in law.parameters:
+            assert name in fields, (law.name, name)
+    for c in controls.values():
+        assert c.unit == PARAMETER_UNITS[c.field]
+        assert c.low <= c.default <= c.high, c.key
+        assert c.step == pytest.approx((c.high - c.low) / 400)
+    assert controls["csky"].laws == ("sh", "sh-dv", "new-sh", "new-sh-dv", "sh-gh")
+    assert "cmax" in controls and "passive" not in controls["cmax"].laws
+
+
+def test_slider_ranges_follow_the_one_rule():
+    c = _controls()
+    assert (c["csky"].low, c["csky"].high) == (0.0, 200000.0)           # may be zero
+    assert (c["cmax"].low, c["cmax"].high) == (12500.0, 200000.0)       # default/4 ... 4·default
+    assert (c["alpha_0"].low, c["alpha_0"].high) == (0.25, 32.0)        # over the schedule
+    assert [c[f"alpha_{i}"].default for i in range(4)] == [1.0, 3.0, 6.0, 8.0]
+    assert (c["hybrid_weight"].low, c["hybrid_weight"].high) == (0.0, 1.0)
+    fc = PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"]
+    assert c["fc_hz"].default == fc and c["fc_hz"].high == 4 * fc
+
+
+def test_a_value_outside_a_sliders_range_is_refused_with_the_range():
+    with pytest.raises(ParameterError, match=r"csky \[N·s/m\] must lie in \[0, 200000\], got 250000"):
+        ExploreState(values={"csky": 250000.0})
+    with pytest.raises(ParameterError, match="expected a finite number"):
+        ExploreState(values={"csky": math.nan})
+
+
+# -- the state and its URL ---------------------------------------------------------------------
+
+def test_the_url_round_trips_every_field_exactly():
+    state = ExploreState(laws=("gh", "new-sh"), values={"cgnd": 0.1 + 0.2, "alpha_2": 5.5},
+                         damper="lag", damper_tau_s=0.015, sensors="typical",
+                         estimator="kalman", noise_scale=2.5, sensor_seed=7, fmin_hz=0.3,
+                         fmax_hz=18.0, count=33, log=True, amplitude_m=0.004, duration_s=50.0,
+                         dt_s=5e-4, evaluation="sampled", controller_period_s=0.002,
+                         history_frequency_hz=6.6)
+    query = state.to_query()
+    back = state_from_query("?" + query)
+    assert back == state
+    assert back.values["cgnd"] == 0.30000000000000004  # repr: no digit lost
+    assert ExploreState().to_query() == ""
+    assert state_from_query("") == ExploreState()
+
+
+def test_the_parameter_set_carries_the_sliders_damper_and_sensors():
+    state = ExploreState(values={"alpha_2": 5.0, "cmax": 40000.0}, damper="bingham",
+                         inverse="clipped", damper_tau_s=0.01)
+    p = state.parameters()
+    assert p.control.alpha == (1.0, 3.0, 5.0, 8.0)
+    assert p.damper.cmax == 40000.0
+    assert p.control.fc_hz == PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"]
+    assert p.damper_model.model == "bingham"
+    assert dict(p.damper_model.options) == {"tau_s": 0.01, "inverse": "clipped"}
+
+
+@pytest.mark.parametrize("query, error, text", [
+    ("csk=1", UnknownNameError, "did you mean 'csky'"),
+    ("law=sh,gh,dv,add,new-sh", ParameterError, "choose 1 to 4 laws, got 5"),
+    ("law=sh,sh", ParameterError, "chosen twice"),
+    ("law=skyhook", UnknownNameError, "unknown law 'skyhook'"),
+    ("csky=abc", ConfigError, "csky must be a number, got 'abc'"),
+    ("csky=1&csky=2", ConfigError, "given twice"),
+    ("cmin=40000&cmax=30000", ParameterError, "cmin"),
+    ("alpha_thresholds_m_s_1=0.005", ParameterError, "strictly increasing"),
+    ("damper_tau_s=0.01", ParameterError, "applies to the lag and bingham"),
+    ("noise_scale=2", ParameterError, "typical sensor chain"),
+    ("controller_period_s=0.002", ParameterError, "needs evaluation 'sampled'"),
+    ("evaluation=sampled&controller_period_s=0.0015", ParameterError, "whole multiple"),
+    ("count=1", ParameterError, r"count must be a whole number in \[2, 400\]"),
+    ("fmin_hz=5&fmax_hz=2", ParameterError, "must be below"),
+    ("log=yes", ConfigError, "must be 0 or 1"),
+])
+def test_a_bad_link_is_refused_with_the_reason(query, error, text):
+    with pytest.raises(error, match=text):
+        state_from_query(query)
+
+
+def test_passive_is_the_reference_not_a_choice():
+    assert "passive" not in selectable_laws()
+    with pytest.raises(UnknownNameError):
+        ExploreState(laws=("passive",))
+    assert MAX_LAWS == 4
+
+
+# -- the page's controls -----------------------------------------------------------------------
+
+def test_controls_round_trip_and_leave_out_what_does_not_apply():
+    from raildamp.explore.app import controls_from_state, state_from_controls
+
+    state = ExploreState(laws=("sh", "sh-gh"), values={"hybrid_weight": 0.25}, damper="lag",
+                         damper_tau_s=0.03, evaluation="sampled", controller_period_s=0.002)
+    assert state_from_controls(**controls_from_state(state)) == state
+    # the ideal damper ignores a time constant the slider still shows; perfect sensors a noise
+    kw = controls_from_state(ExploreState())
+    assert kw["damper_tau_s"] == 0.02 and kw["noise_scale"] == 1.0
+    assert state_from_controls(**kw) == ExploreState()
+    kw["values"]["csky"] = None
+    with pytest.raises(ParameterError, match="csky: enter a number"):
+        state_from_controls(**kw)
+
+
+def test_a_parameter_no_chosen_law_reads_is_disabled_and_says_why():
+    from raildamp.explore.app import disabled_reasons
+
+    why = disabled_reasons(laws=["sh", None, None, None], damper="ideal", sensors="perfect",
+                           evaluation="stage")
+    assert why["cgnd"] == "read by gh: none of them is chosen"
+    assert "csky" not in why and "cmax" not in why and "secondary_damping" not in why
+    assert "alpha_0" in why and "fc_hz" in why
+    assert "no time constant" in why["damper_tau_s"] and "noise_scale" in why
+    assert "controller_period_ms" in why
+    why = disabled_reasons(laws=["gh"], damper="bouc-wen", sensors="typical",
+                           evaluation="sampled")
+    assert "cgnd" not in why and "inverse" not in why and "estimator" not in why
+    assert "controller_period_ms" not in why and "damper_tau_s" in why
+
+
+# -- the engine --------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def answer():
+    return eng.compute(ExploreState(**QUICK))
+
+
+def test_compute_gives_every_view_and_the_table(answer):
+    state = answer.state
+    assert answer.laws == ("passive", *state.laws)
+    np.testing.assert_allclose(answer.frequency_hz, np.linspace(0.5, 15.0, 6))
+    h = answer.metric("sh", "transmissibility")
+    assert h.shape == (6,) and np.all(np.isfinite(h)) and np.all(h > 0)
+    row = {r["law"]: r for r in answer.table}["sh"]
+    assert row["mean_transmissibility"] == pytest.approx(h.mean(), rel=1e-15)
+    assert row["max_rms_stroke_m"] == answer.metric("sh", "rms_stroke_m").max()
+    best = eng.best_laws(answer.table)
+    assert best["mean_transmissibility"] == min(answer.table,
+                                                key=lambda r: r["mean_transmissibility"])["law"]
+    hist = answer.history["sh"]
+    period = 1 / state.history_frequency_hz
+    span = hist["time_s"][-1] - hist["time_s"][0]
+    assert span == pytest.approx(min(eng.HISTORY_PERIODS * period, state.duration_s), rel=0.01)
+    np.testing.assert_allclose(hist["force_n"], hist["c_n_s_m"] * hist["vr_m_s"])
+    c = hist["c_n_s_m"]
+    assert c.min() >= 3333.0 - 1e-9 and c.max() <= 50000.0 + 1e-9
+
+
+def test_a_gain_moves_its_law_and_leaves_passive_alone(answer):
+    moved = eng.compute(answer.state.replace(values={"csky": 20000.0}))
+    assert np.array_equal(moved.metric("passive", "transmissibility"),
+                          answer.metric("passive", "transmissibility"))
+    diff = np.abs(moved.metric("sh", "transmissibility") - answer.metric("sh", "transmissibility"))
+    assert diff.max() > 1e-3
+
+
+def test_the_exported_command_reproduces_the_table(answer, tmp_path, capsys, monkeypatch):
+    from raildamp.cli import main
+
+    state = answer.state.replace(values={"csky": 42000.0, "alpha_1": 2.5})
+    page = eng.compute(state)
+    (tmp_path / "p.toml").write_text(parameter_toml(state), encoding="utf-8")
+    argv = sweep_argv(state, params_path="p.toml", out_path="out.json")
+    assert argv[:2] == ["raildamp", "sweep"]
+    monkeypatch.chdir(tmp_path)
+    assert main(argv[1:]) == 0
+    rows = json.loads((tmp_path / "out.json").read_text())["rows"]
+    columns = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    table = eng.law_table(columns, page.laws)
+    for mine, theirs in zip(page.table, table):
+        for key, *_ in eng.TABLE_METRICS:
+            assert theirs[key] == pytest.approx(mine[key], rel=1e-9, abs=0), key
+    assert "--params p.toml" in sweep_command(state, params_path="p.toml")
+
+
+def test_the_crossover_button_recomputes_under_the_current_parameters():
+    paper = eng.recompute_selector(ExploreState(), "fc_hz")
+    assert paper == PAPER_SELECTOR_FREQUENCIES_HZ["fc_hz"]
+    with pytest.raises(ParameterError, match="not a selector frequency set by a crossover"):
+        eng.recompute_selector(ExploreState(), "fsa_hz")
+
+
+def test_a_superseded_call_never_returns_its_result():
+    calls = []
+
+    def runner(state, *, progress):
+        calls.append(state)
+        engine.ticket("page")         # a newer change of the same page arrives meanwhile
+        progress(1, 2)
+        return "stale"
+
+    engine = eng.Engine(runner=runner)
+    first = engine.ticket("page")
+    with pytest.raises(eng.Superseded):
+        engine.compute("page", first, ExploreState())
+    assert len(calls) == 1
+    # a call whose ticket is old before it starts does not run at all
+    old, new = engine.ticket("page"), engine.ticket("page")
+    with pytest.raises(eng.Superseded):
+        engine.compute("page", old, ExploreState())
+    assert len(calls) == 1
+    # another page's change does not supersede this page's call
+    engine = eng.Engine(runner=lambda state, progress: (progress(1, 1), "fresh")[1])
+    mine = engine.ticket("a")
+    engine.ticket("b")
+    assert engine.compute("a", mine, ExploreState()) == "fresh"
+    assert engine.progress["a"] == (1, 1)
+    del new
+
+
+# -- figures -----------------------------------------------------------------------------------
+
+def test_figures_carry_the_answers_numbers_and_the_pinned_curves(answer):
+    from raildamp.explore import figures
+
+    pinned = figures.pin(answer)
+    fig = figures.transmissibility_figure(answer, pinned=pinned)
+    current = [t for t in fig.data if t.meta != "pinned"]
+    kept = [t for t in fig.data if t.meta == "pinned"]
+    assert [t.meta for t in current] == list(answer.laws)
+    assert len(kept) == len(answer.laws)
+    np.testing.assert_array_equal(current[1].y, answer.metric("sh", "transmissibility"))
+    np.testing.assert_array_equal(kept[1].y, answer.metric("sh", "transmissibility"))
+    rms = figures.rms_figure(answer)
+    assert len(rms.data) == 3 * len(answer.laws)
+    loop = figures.loop_figure(answer)
+    np.testing.assert_array_equal(loop.data[1].x, answer.history["sh"]["vr_m_s"])
+    hist = figures.history_figure(answer)
+    assert len(hist.data) == 4 * len(answer.laws) + 1
+    assert figures.law_colour("passive") != figures.law_colour("sh")
+
+
+def test_the_table_shows_the_change_against_the_previous_setting(answer):
+    from raildamp.explore.app import table_rows
+
+    first = table_rows(answer, None)
+    assert all(r["mean_transmissibility_change"] is None for r in first)
+    before = [dict(r, mean_transmissibility=r["mean_transmissibility"] * 2) for r in answer.table]
+    rows = table_rows(answer, before)
+    assert rows[0]["mean_transmissibility_change"] == pytest.approx(-0.5)
+
+
+# -- the app and the command -------------------------------------------------------------------
+
+def test_the_app_serves_its_page_and_layout():
+    from raildamp.explore.app import create_app
+
+    app = create_app(warm_up=False)
+    client = app.server.test_client()
+    assert client.get("/").status_code == 200
+    layout = client.get("/_dash-layout")
+    assert layout.status_code == 200 and b'"law-table"' not in layout.data
+    assert b'"key":"csky"' in layout.data.replace(b" ", b"")
+
+
+def test_the_server_binds_the_loopback_only_and_reports_the_port():
+    from raildamp.explore.server import HOST, make_server
+
+    server = make_server(lambda environ, start: [], port=0)
+    try:
+        assert HOST == "127.0.0.1"
+        assert server.port > 0 and server.url == f"http://127.0.0.1:{server.port}/"
+        with pytest.raises(ConfigError, match="cannot listen on 127.0.0.1"):
+            make_server(lambda environ, start: [], port=server.port)
+    finally:
+        server.close()
+
+
+def test_without_the_extra_the_command_names_it_in_one_line(monkeypatch, capsys):
+    import raildamp.explore as explore
+    from raildamp.cli import main
+
+    monkeypatch.setattr(explore, "missing_extra", lambda: "dash")
+    assert main(["explore", "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert err == ("raildamp explore: error: raildamp explore needs the explore extra: "
+                   "pip install 'raildamp[explore]'\n")
+
+
+def test_the_command_refuses_a_bad_port(capsys):
+    from raildamp.cli import main
+
+    assert main(["explore", "--port", "70000"]) == 2
+    assert "expected a port in [0, 65535]" in capsys.readouterr().err
