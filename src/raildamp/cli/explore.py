@@ -60,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     app._raildamp["start_warm_up"]()
     try:
         serve(server, open_browser=not args.no_browser)
-    except KeyboardInterrupt:
-        print("raildamp explore: stopped", file=sys.stderr, flush=True)
+    except KeyboardInterrupt:  # werkzeug ends serve_forever on it; here in case it does not
+        pass
+    print("raildamp explore: stopped", file=sys.stderr, flush=True)
     return 0

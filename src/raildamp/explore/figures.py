@@ -101,7 +101,8 @@ def transmissibility_figure(answer: Answer, *, pinned: dict | None = None):
     fig = go.Figure()
     _pinned_traces(fig, pinned, "transmissibility")
     for law in answer.laws:
-        fig.add_trace(go.Scatter(x=answer.frequency_hz, y=answer.metric(law, "transmissibility"),
+        fig.add_trace(go.Scatter(x=_list(answer.frequency_hz),
+                                 y=_list(answer.metric(law, "transmissibility")),
                                  mode="lines", name=law, line=_line(law), meta=law))
     fig.update_layout(title="Transmissibility H = a_rms(carbody) / a_rms(track)",
                       xaxis_title="frequency [Hz]", yaxis_title="H [-]", yaxis_type="log",
@@ -130,8 +131,8 @@ def rms_figure(answer: Answer, *, pinned: dict | None = None):
     for col, (column, _) in enumerate(RMS_COLUMNS, start=1):
         _pinned_traces(fig, pinned, column, row=1, col=col)
         for law in answer.laws:
-            fig.add_trace(dict(type="scatter", x=answer.frequency_hz,
-                               y=answer.metric(law, column), mode="lines", name=law,
+            fig.add_trace(dict(type="scatter", x=_list(answer.frequency_hz),
+                               y=_list(answer.metric(law, column)), mode="lines", name=law,
                                legendgroup=law, showlegend=col == 1, line=_line(law), meta=law),
                           row=1, col=col)
         fig.update_yaxes(type="log", row=1, col=col)
@@ -164,12 +165,14 @@ def history_figure(answer: Answer):
         row, col = divmod(i, 2)
         for law in answer.laws:
             h = answer.history[law]
-            fig.add_trace(dict(type="scatter", x=h["time_s"], y=h[signal], mode="lines",
+            fig.add_trace(dict(type="scatter", x=_list(h["time_s"]), y=_list(h[signal]),
+                               mode="lines",
                                name=law, legendgroup=law, showlegend=i == 0, line=_line(law),
                                meta=law), row=row + 1, col=col + 1)
         if signal == "y1_m":
             h = answer.history[answer.laws[0]]
-            fig.add_trace(dict(type="scatter", x=h["time_s"], y=h["yw_m"], mode="lines",
+            fig.add_trace(dict(type="scatter", x=_list(h["time_s"]), y=_list(h["yw_m"]),
+                               mode="lines",
                                name="track yw", line=dict(color="#bbbbbb", width=1)),
                           row=1, col=1)
     for col in (1, 2):
@@ -198,7 +201,8 @@ def loop_figure(answer: Answer):
     fig = go.Figure()
     for law in answer.laws:
         h = answer.history[law]
-        fig.add_trace(go.Scatter(x=h["vr_m_s"], y=h["force_n"], mode="lines", name=law,
+        fig.add_trace(go.Scatter(x=_list(h["vr_m_s"]), y=_list(h["force_n"]), mode="lines",
+                                 name=law,
                                  line=_line(law), meta=law))
     fig.update_layout(title=f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz",
                       xaxis_title="damper velocity vr [m/s]", yaxis_title="force [N]",
@@ -206,7 +210,8 @@ def loop_figure(answer: Answer):
     return fig
 
 
-def finite(values) -> list:
-    """Values as a list with NaN/inf as None (JSON)."""
+def _list(values) -> list:
+    """Values as a plain list (sent as JSON numbers, not as a packed binary array: the page's
+    curves hold the engine's float64 values as they are); NaN/inf as None."""
     arr = np.asarray(values, dtype=float)
     return [float(v) if np.isfinite(v) else None for v in arr]
