@@ -345,7 +345,7 @@ def _layout(initial: ExploreState):
                          "dt_ms")),
     ], style={"width": "360px", "flex": "0 0 360px", "overflowY": "auto",
               "height": "calc(100vh - 70px)", "paddingRight": "8px"})
-    graph_config = {"displaylogo": False,
+    graph_config: Any = {"displaylogo": False,
                     "toImageButtonOptions": {"format": "png", "filename": "raildamp-explore"}}
     views = html.Div([
         html.Div(id="error", role="alert",
@@ -399,8 +399,8 @@ def _table(rows: list[dict], best: dict[str, str]):
             text = _fmt(row[key]) + ("" if change is None or abs(change) < 5e-13
                                      else f" ({100 * change:+.2f} %)")
             is_best = best[key] == row["law"]
-            cells.append(html.Td(text, **{"data-value": repr(row[key]), "data-key": key},
-                                 style={"background": "#e6f4e6" if is_best else "none",
+            data: dict[str, Any] = {"data-value": repr(row[key]), "data-key": key}
+            cells.append(html.Td(text, **data, style={"background": "#e6f4e6" if is_best else "none",
                                         "padding": "2px 8px", "textAlign": "right"}))
         body.append(html.Tr(cells, **{"data-law": row["law"]}))
     best_line = html.Div("best: " + "; ".join(f"{label}: {best[key]}"
@@ -484,8 +484,9 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         warm.ready = True
         warm.message = "ready"
     # the CLI starts the warm-up once the port is bound; tests read the engine and sessions
-    app._raildamp = {"engine": engine, "sessions": sessions, "warm": warm,
-                     "start_warm_up": start_warm_up}
+    parts = {"engine": engine, "sessions": sessions, "warm": warm,
+             "start_warm_up": start_warm_up}
+    app._raildamp = parts  # type: ignore[attr-defined]
 
     control_inputs = [Input(f"law-{i}", "value") for i in range(MAX_LAWS)] + [
         Input({"type": "param", "key": ALL}, "value"),

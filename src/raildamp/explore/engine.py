@@ -15,7 +15,7 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -151,7 +151,7 @@ def best_laws(table: list[dict]) -> dict[str, str]:
     return {key: min(table, key=lambda r: r[key])["law"] for key, *_ in TABLE_METRICS}
 
 
-def _simulation_kwargs(state: ExploreState) -> dict:
+def _simulation_kwargs(state: ExploreState) -> dict[str, Any]:
     return dict(duration=state.duration_s, dt=state.dt_s, evaluation=state.evaluation,
                 controller_period=state.controller_period_s, model=state.model)
 
@@ -204,7 +204,7 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
     window_s = HISTORY_PERIODS / f
     duration = min(state.duration_s, _HISTORY_LEAD_S + window_s)
     window_s = min(window_s, duration)
-    kwargs = _simulation_kwargs(state) | {"duration": duration}
+    kwargs: dict[str, Any] = {**_simulation_kwargs(state), "duration": duration}
     n_window = max(1, round(window_s / state.dt_s))
     every = max(1, n_window // _HISTORY_POINTS)
     result = simulate(list(laws), SteppedSine([f], amplitude=state.amplitude_m), params=params,
