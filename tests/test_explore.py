@@ -314,3 +314,59 @@ def test_the_command_refuses_a_bad_port(capsys):
 
     assert main(["explore", "--port", "70000"]) == 2
     assert "expected a port in [0, 65535]" in capsys.readouterr().err
+
+
+# -- ride comfort and modes --------------------------------------------------------------------
+
+RIDE = dict(QUICK, ride_duration_s=6.0, settle_s=1.0, speed_kmh=160.0, track_seed=3)
+
+
+def test_the_exported_ride_command_reproduces_the_ride_view(tmp_path, monkeypatch):
+    from raildamp.cli import main
+    from raildamp.explore.export import ride_argv
+
+    state = ExploreState(**RIDE, values={"csky": 30000.0})
+    ride = eng.ride_comfort(state)
+    assert ride["laws"] == ["passive", *state.laws]
+    (tmp_path / "p.toml").write_text(parameter_toml(state), encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    argv = ride_argv(state, params_path="p.toml", out_path="ride.json")
+    assert argv[:2] == ["raildamp", "ride"] and "--seed" in argv
+    assert main(argv[1:]) == 0
+    rows = json.loads((tmp_path / "ride.json").read_text())["rows"]
+    by_law = {r["law"]: r for r in rows}
+    for key, _ in eng.RIDE_METRICS:
+        for law, value in zip(ride["laws"], ride[key]):
+            assert by_law[law][key] == pytest.approx(value, rel=1e-9, abs=0), (law, key)
+    # the ride answers the track's settings: another seed, other numbers
+    other = eng.ride_comfort(state.replace(track_seed=4))
+    assert other["wd_rms_m_s2"][0] != ride["wd_rms_m_s2"][0]
+
+
+def test_the_root_locus_spans_cmin_to_cmax_and_marks_passive():
+    state = ExploreState(values={"cmax": 40000.0})
+    modes = eng.linear_modes(state)
+    c = modes["locus"]["c"]
+    assert c[0] == 3333.0 and c[-1] == 40000.0 and len(modes["locus"]["real"]) == 2
+    marks = {m["label"]: m for m in modes["marks"]}
+    assert marks["passive"]["c"] == 20000.0
+    # more damping, more damping ratio in both modes; the carbody mode near 1.5 Hz
+    for i in range(2):
+        assert marks["cmax"]["modes"][i]["damping_ratio"] > marks["cmin"]["modes"][i][
+            "damping_ratio"]
+    assert marks["passive"]["modes"][0]["frequency_hz"] == pytest.approx(1.5156, abs=1e-3)
+    zeta, f = marks["passive"]["modes"][0]["damping_ratio"], marks["passive"]["modes"][0]
+    assert f["real"] == pytest.approx(-zeta * f["imag"] / math.sqrt(1 - zeta ** 2), rel=1e-9)
+
+
+def test_the_ride_and_modes_figures_carry_their_numbers():
+    from raildamp.explore import figures
+
+    ride = {"laws": ["passive", "sh"], "wd_rms_m_s2": [0.3, 0.2], "sperling_wz": [2.9, 2.7],
+            "en12299_lateral": [2.0, 1.5]}
+    fig = figures.ride_figure(ride)
+    assert [list(t.y) for t in fig.data] == [[0.3, 0.2], [2.9, 2.7], [2.0, 1.5]]
+    modes = eng.linear_modes(ExploreState())
+    fig = figures.modes_figure(modes)
+    assert len(fig.data) == 2 + 3
+    assert list(fig.data[0].x) == modes["locus"]["real"][0]

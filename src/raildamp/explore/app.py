@@ -23,8 +23,9 @@ from typing import Any
 
 from ..errors import RaildampError
 from .engine import REFERENCE_LAW, TABLE_METRICS, Answer, Engine, Superseded, best_laws
-from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MODELS, SENSOR_CHAINS,
-                    ExploreState, parameter_controls, selectable_laws, state_from_query)
+from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MAX_SPEED_KMH, MODELS,
+                    SENSOR_CHAINS, ExploreState, parameter_controls, selectable_laws,
+                    state_from_query)
 
 __all__ = ["create_app", "state_from_controls", "controls_from_state", "disabled_reasons",
            "Session", "table_rows"]
@@ -36,7 +37,7 @@ _SEED_DEFAULT = 0
 _INVERSE_DEFAULT = "continuous"
 _ESTIMATOR_DEFAULT = "integrate"
 _SELECTORS = ("fc_hz", "fcn_hz")
-_FIGURES = ("transmissibility", "rms", "history", "loop")
+_FIGURES = ("transmissibility", "rms", "history", "loop", "ride", "modes")
 
 
 @dataclass
@@ -49,10 +50,13 @@ class Session:
         The last answer drawn.
     previous : list of dict or None
         The table of the setting before it (for the change column).
+    ride : dict or None
+        The last ride-comfort answer.
     """
 
     answer: Answer | None = None
     previous: list[dict] | None = None
+    ride: dict | None = None
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
 
@@ -61,7 +65,9 @@ def state_from_controls(*, laws, values: dict[str, Any], model: str = "quarter-l
                         sensors: str = "perfect", estimator=None, noise_scale=None,
                         sensor_seed=None, fmin_hz=0.1, fmax_hz=20.0, count=40, log=False,
                         amplitude_mm=5.0, duration_s=100.0, dt_ms=1.0, evaluation="stage",
-                        controller_period_ms=None, history_frequency_hz=1.5) -> ExploreState:
+                        controller_period_ms=None, history_frequency_hz=1.5,
+                        track="german-low", speed_kmh=200.0, track_seed=1,
+                        ride_duration_s=60.0, settle_s=10.0) -> ExploreState:
     """The state the page's controls describe; options that do not apply to the current
     choice (a time constant for the ideal damper ...) are left out.
 
@@ -97,6 +103,14 @@ def state_from_controls(*, laws, values: dict[str, Any], model: str = "quarter-l
         Controller period under ``sampled`` [ms].
     history_frequency_hz : float
         Frequency of the time views [Hz].
+    track : str
+        The ride's alignment spectrum.
+    speed_kmh : float
+        The ride's speed [km/h].
+    track_seed : int
+        The track's seed.
+    ride_duration_s, settle_s : float
+        The ride's length and the time left out of its metrics [s].
 
     Returns
     -------
@@ -120,7 +134,9 @@ def state_from_controls(*, laws, values: dict[str, Any], model: str = "quarter-l
             kept[key] = value
     numbers = {"fmin_hz": fmin_hz, "fmax_hz": fmax_hz, "count": count,
                "amplitude_mm": amplitude_mm, "duration_s": duration_s, "dt_ms": dt_ms,
-               "history_frequency_hz": history_frequency_hz}
+               "history_frequency_hz": history_frequency_hz, "speed_kmh": speed_kmh,
+               "track_seed": track_seed, "ride_duration_s": ride_duration_s,
+               "settle_s": settle_s}
     for name, value in numbers.items():
         if value is None:
             raise ParameterError(f"{name}: enter a number")
@@ -138,7 +154,9 @@ def state_from_controls(*, laws, values: dict[str, Any], model: str = "quarter-l
         dt_s=float(dt_ms) / 1000.0, evaluation=evaluation,
         controller_period_s=float(controller_period_ms) / 1000.0
         if evaluation == "sampled" and controller_period_ms is not None else None,
-        history_frequency_hz=float(history_frequency_hz))
+        history_frequency_hz=float(history_frequency_hz), track=track,
+        speed_kmh=float(speed_kmh), track_seed=_whole("track_seed", track_seed),
+        ride_duration_s=float(ride_duration_s), settle_s=float(settle_s))
 
 
 def _whole(name: str, value) -> int:
@@ -178,7 +196,9 @@ def controls_from_state(state: ExploreState) -> dict[str, Any]:
         dt_ms=state.dt_s * 1000.0, evaluation=state.evaluation,
         controller_period_ms=None if state.controller_period_s is None
         else state.controller_period_s * 1000.0,
-        history_frequency_hz=state.history_frequency_hz)
+        history_frequency_hz=state.history_frequency_hz, track=state.track,
+        speed_kmh=state.speed_kmh, track_seed=state.track_seed,
+        ride_duration_s=state.ride_duration_s, settle_s=state.settle_s)
 
 
 def disabled_reasons(*, laws, damper: str, sensors: str, evaluation: str) -> dict[str, str]:
@@ -273,6 +293,8 @@ def _number_input(id_: str, value, *, low, high, step="any"):
 def _layout(initial: ExploreState):
     from dash import dcc, html
 
+    from ..excitation.spectra import list_spectra
+
     c = controls_from_state(initial)
     laws = selectable_laws()
     law_boxes = [dcc.Dropdown(id=f"law-{i}", options=[{"label": n, "value": n} for n in laws],
@@ -333,6 +355,21 @@ def _layout(initial: ExploreState):
                    id="history_frequency_hz", min=0.2, max=20.0, step=0.1,
                    value=c["history_frequency_hz"], marks=None,
                    tooltip={"placement": "bottom"}), "history_frequency_hz")),
+        _group("excitation: ride on track",
+               _labelled("track spectrum", dcc.Dropdown(
+                   id="track", options=list(list_spectra(component="alignment")),
+                   value=c["track"], clearable=False), "track"),
+               _labelled("speed [km/h]", dcc.Slider(id="speed_kmh", min=10.0, max=MAX_SPEED_KMH,
+                                                    step=10.0, value=c["speed_kmh"], marks=None,
+                                                    tooltip={"placement": "bottom"}),
+                         "speed_kmh"),
+               _labelled("track seed", _number_input("track_seed", c["track_seed"], low=0,
+                                                     high=2**31 - 1, step=1), "track_seed"),
+               _labelled("ride duration [s]", _number_input("ride_duration_s",
+                                                            c["ride_duration_s"], low=1,
+                                                            high=1000), "ride_duration_s"),
+               _labelled("settle [s]", _number_input("settle_s", c["settle_s"], low=0,
+                                                     high=1000), "settle_s")),
         _group("evaluation",
                dcc.RadioItems(id="evaluation", options=list(EVALUATIONS),
                               value=c["evaluation"], inline=True),
@@ -366,14 +403,17 @@ def _layout(initial: ExploreState):
                               n_clicks=0),
                   dcc.Store(id="export-toml-text")],
                  id="export-box", style={"display": "none"}),
-        *[dcc.Graph(id=f"graph-{name}", config=graph_config) for name in _FIGURES],
+        *[dcc.Graph(id=f"graph-{name}", config=graph_config) for name in _FIGURES
+          if name != "ride"],
+        html.Div(id="ride-error", role="alert", style={"color": "#b00020"}),
+        dcc.Graph(id="graph-ride", config=graph_config),
     ], style={"flex": "1 1 auto", "overflowY": "auto", "height": "calc(100vh - 70px)",
               "minWidth": "0"})
     return html.Div([
         dcc.Location(id="url", refresh=False),
         dcc.Store(id="client", data=uuid.uuid4().hex),
         dcc.Store(id="answer-token"), dcc.Store(id="query"), dcc.Store(id="pinned"),
-        dcc.Store(id="url-done"), dcc.Store(id="query-echo"),
+        dcc.Store(id="url-done"), dcc.Store(id="query-echo"), dcc.Store(id="ride-done"),
         dcc.Interval(id="tick", interval=500),
         dcc.Download(id="download-toml"),
         html.Div([html.H3("raildamp explore", style={"margin": "0 16px 0 0"}),
@@ -448,9 +488,9 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
     from dash.exceptions import PreventUpdate
 
     from . import figures
-    from .engine import recompute_selector
+    from .engine import recompute_selector, ride_comfort
     from .engine import warm_up as run_warm_up
-    from .export import parameter_toml, sweep_command
+    from .export import parameter_toml, ride_command, sweep_command
 
     engine = engine or Engine()
     sessions: dict[str, Session] = {}
@@ -496,11 +536,14 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         Input("fmax_hz", "value"), Input("count", "value"), Input("log", "value"),
         Input("amplitude_mm", "value"), Input("duration_s", "value"), Input("dt_ms", "value"),
         Input("evaluation", "value"), Input("controller_period_ms", "value"),
-        Input("history_frequency_hz", "value")]
+        Input("history_frequency_hz", "value"), Input("track", "value"),
+        Input("speed_kmh", "value"), Input("track_seed", "value"),
+        Input("ride_duration_s", "value"), Input("settle_s", "value")]
     scalar_ids = ["model", "damper", "damper_tau_s", "inverse", "sensors", "estimator",
                   "noise_scale", "sensor_seed", "fmin_hz", "fmax_hz", "count", "log",
                   "amplitude_mm", "duration_s", "dt_ms", "evaluation", "controller_period_ms",
-                  "history_frequency_hz"]
+                  "history_frequency_hz", "track", "speed_kmh", "track_seed", "ride_duration_s",
+                  "settle_s"]
 
     def kwargs_of(args) -> dict:
         laws = list(args[:MAX_LAWS])
@@ -580,7 +623,7 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         }""",
         Output("query-echo", "data"), Input("query", "data"), prevent_initial_call=True)
 
-    @app.callback([Output(f"graph-{n}", "figure") for n in _FIGURES]
+    @app.callback([Output(f"graph-{n}", "figure") for n in _FIGURES if n != "ride"]
                   + [Output("table", "children")],
                   Input("answer-token", "data"), Input("pinned", "data"),
                   State("client", "data"), prevent_initial_call=True)
@@ -596,7 +639,29 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
                                                 "data-query": answer.state.to_query()})
         return (figures.transmissibility_figure(answer, pinned=pinned),
                 figures.rms_figure(answer, pinned=pinned), figures.history_figure(answer),
-                figures.loop_figure(answer), html.Div([table, token_div]))
+                figures.loop_figure(answer), figures.modes_figure(answer.modes),
+                html.Div([table, token_div]))
+
+    @app.callback(Output("graph-ride", "figure"), Output("ride-done", "data"),
+                  Output("ride-error", "children"),
+                  Input("answer-token", "data"), State("client", "data"),
+                  prevent_initial_call=True)
+    def ride(token, client):
+        s = session(client)
+        with s.lock:
+            answer = s.answer
+        if answer is None or token is None:
+            raise PreventUpdate
+        try:
+            data = engine.run(client, token["ticket"], ride_comfort, answer.state)
+        except Superseded:
+            raise PreventUpdate from None
+        except RaildampError as exc:
+            return (no_update, {"ticket": token["ticket"], "error": str(exc)},
+                    f"ride comfort not run: {exc}")
+        s.ride = data
+        return (figures.ride_figure(data, state=answer.state),
+                {"ticket": token["ticket"], "values": data}, "")
 
     @app.callback(Output("pinned", "data"), Output("pin-label", "children"),
                   Input("pin", "n_clicks"), Input("unpin", "n_clicks"), State("client", "data"),
@@ -642,6 +707,10 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
             html.Div("Save the parameter file as raildamp-explore.toml (button below), then "
                      "run:"),
             html.Pre(sweep_command(answer.state), id="export-command",
+                     style={"whiteSpace": "pre-wrap", "background": "#f0f0f0",
+                            "padding": "6px"}),
+            html.Div("and for the ride-comfort view:"),
+            html.Pre(ride_command(answer.state), id="export-ride-command",
                      style={"whiteSpace": "pre-wrap", "background": "#f0f0f0",
                             "padding": "6px"}),
             html.Pre(text, id="export-toml", style={"maxHeight": "240px", "overflowY": "auto",

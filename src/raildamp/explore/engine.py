@@ -22,8 +22,9 @@ import numpy as np
 from ..errors import RaildampError
 from .state import ExploreState, selectable_laws
 
-__all__ = ["REFERENCE_LAW", "TABLE_METRICS", "Answer", "Superseded", "Engine", "compute",
-           "law_table", "best_laws", "recompute_selector", "warm_up", "HISTORY_PERIODS"]
+__all__ = ["REFERENCE_LAW", "TABLE_METRICS", "RIDE_METRICS", "Answer", "Superseded", "Engine",
+           "compute", "ride_comfort", "linear_modes", "law_table", "best_laws",
+           "recompute_selector", "warm_up", "HISTORY_PERIODS"]
 
 #: Every view compares against this law.
 REFERENCE_LAW = "passive"
@@ -69,6 +70,8 @@ class Answer:
         over the last :data:`HISTORY_PERIODS` periods at ``state.history_frequency_hz``.
     table : list of dict
         :func:`law_table` of the columns.
+    modes : dict
+        :func:`linear_modes` of the state.
     elapsed_s : float
         Wall time of the engine calls [s].
     """
@@ -79,6 +82,7 @@ class Answer:
     columns: dict[str, np.ndarray]
     history: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
     table: list[dict] = field(default_factory=list)
+    modes: dict = field(default_factory=dict)
     elapsed_s: float = 0.0
 
     def metric(self, law: str, column: str) -> np.ndarray:
@@ -192,7 +196,7 @@ def compute(state: ExploreState, *, progress: Callable[[int, int], None] | None 
     step(total, total)
     return Answer(state=state, laws=laws, frequency_hz=np.asarray(freqs), columns=columns,
                   history=history, table=law_table(columns, laws),
-                  elapsed_s=time.perf_counter() - t0)
+                  modes=linear_modes(state), elapsed_s=time.perf_counter() - t0)
 
 
 def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndarray]]:
@@ -219,6 +223,89 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
                     "vr_m_s": vr[keep], "force_n": (h["c_n_s_m"] * vr)[keep],
                     "c_n_s_m": h["c_n_s_m"][keep]}
     return out
+
+
+#: The ride view's figures: (key, label) of :class:`~raildamp.studies.ride.RideResult` metrics.
+RIDE_METRICS = (("wd_rms_m_s2", "W_d r.m.s. [m/s²]"), ("sperling_wz", "Sperling W_z [-]"),
+                ("en12299_lateral", "EN 12299 lateral 6·a_YP95 [-]"))
+
+
+def ride_comfort(state: ExploreState, *, progress: Callable[[int, int], None] | None = None
+                 ) -> dict:
+    """Ride comfort of passive and the state's laws on the state's track at its speed:
+    :func:`~raildamp.studies.ride.run_ride`, as ``raildamp ride`` runs it.
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting (``track``, ``speed_kmh``, ``track_seed``, ``ride_duration_s``,
+        ``settle_s`` and the simulation settings).
+    progress : callable, optional
+        ``progress(done, total)`` between time chunks; raising in it stops the ride.
+
+    Returns
+    -------
+    dict
+        ``{"laws": [...], key: [value per law] for key in RIDE_METRICS, "track_rms_m"}``.
+    """
+    from ..studies.ride import run_ride
+
+    laws = [REFERENCE_LAW, *state.laws]
+    result = run_ride(laws, [state.speed_kmh], track=state.track, params=state.parameters(),
+                      duration=state.ride_duration_s, dt=state.dt_s, settle=state.settle_s,
+                      evaluation=state.evaluation, controller_period=state.controller_period_s,
+                      seed=state.track_seed, model=state.model, progress=progress)
+    out: dict = {"laws": laws}
+    for key, _ in RIDE_METRICS:
+        out[key] = [float(v) for v in np.asarray(result.metric(key))[:, 0]]
+    return out
+
+
+#: Coefficients of the root locus between cmin and cmax.
+_LOCUS_POINTS = 41
+
+
+def linear_modes(state: ExploreState) -> dict:
+    """The linear modes of the state's model with its dampers at a constant coefficient:
+    the root locus from ``cmin`` to ``cmax`` and the modes at passive, ``cmin`` and ``cmax``.
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting (its parameter set).
+
+    Returns
+    -------
+    dict
+        ``{"locus": {"c": [...], "real": [[...] per mode], "imag": [...]},
+        "marks": [{"label", "c", "modes": [{"frequency_hz", "damping_ratio", "dominant",
+        "real", "imag"}]}]}`` (real and imaginary parts of the eigenvalues [1/s]).
+    """
+    from ..models import get_model
+
+    params = state.parameters()
+    model = get_model(state.model).for_parameters(params)
+    d = params.damper
+
+    def modes_at(c: float) -> list[dict]:
+        out = []
+        for m in model.linearise(params, float(c)).modes():
+            omega_n = 2 * np.pi * m.undamped_frequency_hz
+            out.append({"frequency_hz": float(m.frequency_hz),
+                        "damping_ratio": float(m.damping_ratio), "dominant": m.dominant,
+                        "real": float(-m.damping_ratio * omega_n),
+                        "imag": float(2 * np.pi * m.frequency_hz)})
+        return out
+
+    cs = np.linspace(d.cmin, d.cmax, _LOCUS_POINTS)
+    rows = [modes_at(c) for c in cs]
+    n = min(len(r) for r in rows)
+    locus = {"c": cs.tolist(), "real": [[r[i]["real"] for r in rows] for i in range(n)],
+             "imag": [[r[i]["imag"] for r in rows] for i in range(n)]}
+    marks = [{"label": label, "c": float(c), "modes": modes_at(c)}
+             for label, c in (("passive", model.passive_damping(params)), ("cmin", d.cmin),
+                              ("cmax", d.cmax))]
+    return {"locus": locus, "marks": marks}
 
 
 def recompute_selector(state: ExploreState, selector: str) -> float:
@@ -281,6 +368,8 @@ def warm_up(*, say: Callable[[str], None] = lambda text: None) -> float:
     simulate(laws, SteppedSine(frequency_grid(1.0, 2.0, 8)), params=params, duration=0.01)
     say("compiling the time-history kernels")
     simulate(laws, SteppedSine([1.5]), params=params, duration=0.01, history_every=1)
+    say("compiling the ride kernels")
+    ride_comfort(state.replace(ride_duration_s=6.0, settle_s=1.0))
     say("running the default view")
     compute(state)
     return time.perf_counter() - t0
@@ -368,9 +457,43 @@ class Engine:
                 raise Superseded("a newer change arrived")
             return function(*args, **kwargs)
 
+    def run(self, client: str, ticket: int, function: Callable, *args):
+        """``function(*args, progress=...)`` under :meth:`call`, stopped between its chunks
+        when superseded; its progress is kept in :attr:`progress` under ``client``.
+
+        Parameters
+        ----------
+        client : str
+            The page's id.
+        ticket : int
+            The change's ticket.
+        function : callable
+            The work (:func:`compute`, :func:`ride_comfort`); it takes ``progress=``.
+        *args
+            Its arguments.
+
+        Returns
+        -------
+        object
+            What it returns.
+
+        Raises
+        ------
+        Superseded
+            A newer change arrived; nothing is returned.
+        """
+        def progress(done: int, total: int) -> None:
+            self.progress[client] = (done, total)
+            if not self.is_latest(client, ticket):
+                raise Superseded("a newer change arrived")
+
+        result = self.call(client, ticket, function, *args, progress=progress)
+        if not self.is_latest(client, ticket):
+            raise Superseded("a newer change arrived")
+        return result
+
     def compute(self, client: str, ticket: int, state: ExploreState) -> Answer:
-        """:func:`compute` for ``state`` under :meth:`call`, stopping between chunks when
-        superseded; its progress is kept in :attr:`progress` under ``client``.
+        """:meth:`run` of this engine's runner (default :func:`compute`) for ``state``.
 
         Parameters
         ----------
@@ -391,12 +514,4 @@ class Engine:
         Superseded
             A newer change arrived; nothing is returned.
         """
-        def progress(done: int, total: int) -> None:
-            self.progress[client] = (done, total)
-            if not self.is_latest(client, ticket):
-                raise Superseded("a newer change arrived")
-
-        answer = self.call(client, ticket, self._runner, state, progress=progress)
-        if not self.is_latest(client, ticket):
-            raise Superseded("a newer change arrived")
-        return answer
+        return self.run(client, ticket, self._runner, state)

@@ -3,8 +3,9 @@ reproduces the page's numbers from it.
 
 The parameter file is :func:`~raildamp.parameters.save_parameters` of the state's set (every
 value, the selector frequencies, the damper model and the sensor chain, floats exactly);
-the command names that file and the options that are not parameters (laws, band,
-simulation settings), so ``raildamp sweep`` runs the same batch as the page.
+the commands name that file and the options that are not parameters (laws, band or track,
+simulation settings), so ``raildamp sweep`` and ``raildamp ride`` run the same batches as
+the page.
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ import tempfile
 from .engine import REFERENCE_LAW
 from .state import ExploreState
 
-__all__ = ["PARAMS_FILE", "OUT_FILE", "parameter_toml", "sweep_argv", "sweep_command"]
+__all__ = ["PARAMS_FILE", "OUT_FILE", "RIDE_OUT_FILE", "parameter_toml", "sweep_argv",
+           "sweep_command", "ride_argv", "ride_command"]
 
 #: The names the exported command uses for the parameter file and its output.
 PARAMS_FILE = "raildamp-explore.toml"
 OUT_FILE = "raildamp-explore.json"
+RIDE_OUT_FILE = "raildamp-explore-ride.json"
 
 
 def parameter_toml(state: ExploreState) -> str:
@@ -100,3 +103,57 @@ def sweep_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
         The command, quoted for a POSIX shell.
     """
     return shlex.join(sweep_argv(state, params_path=params_path, out_path=out_path))
+
+
+def ride_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
+              out_path: str = RIDE_OUT_FILE) -> list[str]:
+    """The ``raildamp ride`` arguments that reproduce the page's ride-comfort view.
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting.
+    params_path : str
+        Where the TOML of :func:`parameter_toml` is saved.
+    out_path : str
+        The command's output (``.json``).
+
+    Returns
+    -------
+    list of str
+        ``["raildamp", "ride", ...]``.
+    """
+    argv = ["raildamp", "ride", "--params", params_path]
+    for law in (REFERENCE_LAW, *state.laws):
+        argv += ["--law", law]
+    argv += ["--track", state.track, "--speed-kmh", repr(float(state.speed_kmh)),
+             "--seed", str(state.track_seed), "--duration", repr(float(state.ride_duration_s)),
+             "--settle", repr(float(state.settle_s)), "--dt", repr(float(state.dt_s)),
+             "--evaluation", state.evaluation]
+    if state.controller_period_s is not None:
+        argv += ["--controller-period", repr(float(state.controller_period_s))]
+    if state.model != "quarter-lateral":
+        argv += ["--model", state.model]
+    argv += ["--out", out_path]
+    return argv
+
+
+def ride_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
+                 out_path: str = RIDE_OUT_FILE) -> str:
+    """:func:`ride_argv` as one shell line.
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting.
+    params_path : str
+        Where the TOML is saved.
+    out_path : str
+        The command's output.
+
+    Returns
+    -------
+    str
+        The command, quoted for a POSIX shell.
+    """
+    return shlex.join(ride_argv(state, params_path=params_path, out_path=out_path))

@@ -12,7 +12,7 @@ import numpy as np
 from .engine import REFERENCE_LAW, Answer
 
 __all__ = ["pin", "transmissibility_figure", "rms_figure", "history_figure", "loop_figure",
-           "RMS_COLUMNS", "law_colour"]
+           "ride_figure", "modes_figure", "RMS_COLUMNS", "law_colour"]
 
 #: The r.m.s. view's panels: (column, title).
 RMS_COLUMNS = (("rms_displacement_m", "r.m.s. displacement [m]"),
@@ -207,6 +207,75 @@ def loop_figure(answer: Answer):
     fig.update_layout(title=f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz",
                       xaxis_title="damper velocity vr [m/s]", yaxis_title="force [N]",
                       **_LAYOUT)
+    return fig
+
+
+def ride_figure(ride: dict, *, state=None):
+    """Ride comfort per law: W_d r.m.s., Sperling W_z and the EN 12299 lateral term.
+
+    Parameters
+    ----------
+    ride : dict
+        :func:`~raildamp.explore.engine.ride_comfort`'s answer.
+    state : ExploreState, optional
+        The setting, for the title (track, speed).
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+        Three bar panels, one bar per law (lower is better).
+    """
+    from plotly.subplots import make_subplots
+
+    from .engine import RIDE_METRICS
+
+    fig = make_subplots(rows=1, cols=len(RIDE_METRICS), subplot_titles=[t for _, t in RIDE_METRICS])
+    laws = list(ride["laws"])
+    for col, (key, _) in enumerate(RIDE_METRICS, start=1):
+        fig.add_trace(dict(type="bar", x=laws, y=_list(ride[key]), showlegend=False,
+                           marker=dict(color=[law_colour(l) for l in laws]), meta=key,
+                           texttemplate="%{y:.3g}", textposition="outside"), row=1, col=col)
+    where = "" if state is None else (f" on {state.track} at {state.speed_kmh:g} km/h "
+                                      f"(seed {state.track_seed}, {state.ride_duration_s:g} s)")
+    fig.update_layout(title="Ride comfort" + where, **(_LAYOUT | {"height": 340}))
+    return fig
+
+
+def modes_figure(modes: dict):
+    """The root locus of the linear modes with the dampers at a constant coefficient from
+    ``cmin`` to ``cmax``, with passive, ``cmin`` and ``cmax`` marked.
+
+    Parameters
+    ----------
+    modes : dict
+        :func:`~raildamp.explore.engine.linear_modes`'s answer.
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+        Eigenvalues in the upper half plane (real part against imaginary part [1/s]).
+    """
+    import plotly.graph_objects as go
+
+    fig = go.Figure()
+    locus = modes["locus"]
+    for i, (re, im) in enumerate(zip(locus["real"], locus["imag"]), start=1):
+        fig.add_trace(go.Scatter(x=re, y=im, mode="lines", name=f"mode {i} (cmin → cmax)",
+                                 line=dict(color="#999999", width=2),
+                                 customdata=locus["c"],
+                                 hovertemplate="c = %{customdata:.0f} N·s/m<extra></extra>"))
+    symbols = {"passive": "diamond", "cmin": "circle-open", "cmax": "circle"}
+    for mark in modes["marks"]:
+        fig.add_trace(go.Scatter(
+            x=[m["real"] for m in mark["modes"]], y=[m["imag"] for m in mark["modes"]],
+            mode="markers+text", name=f"{mark['label']} (c = {mark['c']:g} N·s/m)",
+            marker=dict(symbol=symbols.get(mark["label"], "x"), size=10),
+            text=[f"{m['frequency_hz']:.3g} Hz, ζ {m['damping_ratio']:.3f}"
+                  for m in mark["modes"]] if mark["label"] == "passive" else None,
+            textposition="middle left"))
+    fig.update_layout(title="Linear modes: root locus over the damper coefficient",
+                      xaxis_title="real part [1/s]", yaxis_title="imaginary part [1/s]",
+                      yaxis_type="log", **_LAYOUT)
     return fig
 
 

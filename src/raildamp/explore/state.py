@@ -35,6 +35,8 @@ __all__ = ["MAX_LAWS", "DEFAULT_LAWS", "ParameterControl", "ExploreState", "para
 MAX_LAWS = 4
 #: The laws the page opens with (the paper's SH family and its mixed laws).
 DEFAULT_LAWS = ("sh", "new-sh", "sh-dv", "new-sh-dv")
+#: The fastest ride the page offers [km/h].
+MAX_SPEED_KMH = 600.0
 #: The vehicle models explore runs (the quarter model; see docs/explore.md).
 MODELS = ("quarter-lateral",)
 #: Damper models, sensor chains, estimators and evaluation modes the page offers.
@@ -249,6 +251,16 @@ class ExploreState:
         Controller period under ``sampled`` [s] (None: ``dt``).
     history_frequency_hz : float
         The frequency of the time-history and force–velocity views [Hz].
+    track : str
+        Alignment spectrum of the ride-comfort view (``raildamp track`` names).
+    speed_kmh : float
+        Speed of the ride [km/h].
+    track_seed : int
+        Seed of the track's synthesis.
+    ride_duration_s : float
+        Simulated time of the ride [s].
+    settle_s : float
+        Initial time of the ride left out of its metrics [s].
     """
 
     laws: tuple[str, ...] = DEFAULT_LAWS
@@ -271,6 +283,11 @@ class ExploreState:
     evaluation: str = "stage"
     controller_period_s: float | None = None
     history_frequency_hz: float = 1.5
+    track: str = "german-low"
+    speed_kmh: float = 200.0
+    track_seed: int = 1
+    ride_duration_s: float = 60.0
+    settle_s: float = 10.0
 
     def __post_init__(self) -> None:
         known = selectable_laws()
@@ -339,6 +356,19 @@ class ExploreState:
                 raise ParameterError(f"controller_period_s ({self.controller_period_s:g} s) must "
                                      f"be a whole multiple of dt_s ({self.dt_s:g} s)")
         _positive("history_frequency_hz", self.history_frequency_hz, high=1000.0)
+        from ..excitation.spectra import list_spectra
+
+        _choice("track", self.track, list_spectra(component="alignment"))
+        _positive("speed_kmh", self.speed_kmh, high=MAX_SPEED_KMH)
+        if isinstance(self.track_seed, bool) or not isinstance(self.track_seed, int) or \
+                self.track_seed < 0:
+            raise ParameterError(f"track_seed must be a whole number >= 0, got "
+                                 f"{self.track_seed!r}")
+        _positive("ride_duration_s", self.ride_duration_s, high=1000.0)
+        _number("settle_s", self.settle_s, low=0.0, high=self.ride_duration_s)
+        if not self.settle_s < self.ride_duration_s:
+            raise ParameterError(f"settle_s ({self.settle_s:g} s) must be below "
+                                 f"ride_duration_s ({self.ride_duration_s:g} s)")
         self.parameters()  # the set itself must be valid (cmin < cmax, increasing thresholds)
 
     def value(self, key: str) -> float:
