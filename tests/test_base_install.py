@@ -108,6 +108,15 @@ def test_every_command_runs_on_the_base_install(base_env):
     assert "peak force" in run("damper", "--model", "bouc-wen", "--voltage-v", "1", "--cycles",
                                "2", "--out", "loop.csv", "--plot").stdout
     assert (root / "loop.csv").is_file() and (root / "loop.png").is_file()
+    tested.add("explore")  # needs the explore extra: one line naming it, exit code 2
+    python, _ = base_env
+    done = subprocess.run([str(python.parent / "raildamp"), "explore", "--no-browser"],
+                          cwd=root, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == [
+        "raildamp explore: error: raildamp explore needs the explore extra: "
+        "pip install 'raildamp[explore]'"]
     python, _ = base_env
     # the suite lives in the checkout's benchmarks/: it imports with the base install
     subprocess.run([str(python), "-c", "import sys; sys.path.insert(0, 'benchmarks'); "

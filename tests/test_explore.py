@@ -236,7 +236,7 @@ def test_a_superseded_call_never_returns_its_result():
     mine = engine.ticket("a")
     engine.ticket("b")
     assert engine.compute("a", mine, ExploreState()) == "fresh"
-    assert engine.progress["a"] == (1, 1)
+    assert engine.progress["a"] == ("sweep", 1, 1)
     del new
 
 
@@ -247,18 +247,21 @@ def test_figures_carry_the_answers_numbers_and_the_pinned_curves(answer):
 
     pinned = figures.pin(answer)
     fig = figures.transmissibility_figure(answer, pinned=pinned)
-    current = [t for t in fig.data if t.meta != "pinned"]
-    kept = [t for t in fig.data if t.meta == "pinned"]
-    assert [t.meta for t in current] == list(answer.laws)
+    current = [t for t in fig["data"] if t["meta"] != "pinned"]
+    kept = [t for t in fig["data"] if t["meta"] == "pinned"]
+    assert [t["meta"] for t in current] == list(answer.laws)
     assert len(kept) == len(answer.laws)
-    np.testing.assert_array_equal(current[1].y, answer.metric("sh", "transmissibility"))
-    np.testing.assert_array_equal(kept[1].y, answer.metric("sh", "transmissibility"))
-    rms = figures.rms_figure(answer)
-    assert len(rms.data) == 3 * len(answer.laws)
+    np.testing.assert_array_equal(current[1]["y"], answer.metric("sh", "transmissibility"))
+    np.testing.assert_array_equal(kept[1]["y"], answer.metric("sh", "transmissibility"))
+    assert fig["layout"]["yaxis"]["type"] == "log"
+    rms = figures.rms_figure(answer, pinned=pinned)
+    assert len(rms["data"]) == 3 * 2 * len(answer.laws)
+    assert {t["yaxis"] for t in rms["data"]} == {"y", "y2", "y3"}
     loop = figures.loop_figure(answer)
-    np.testing.assert_array_equal(loop.data[1].x, answer.history["sh"]["vr_m_s"])
+    np.testing.assert_array_equal(loop["data"][1]["x"], answer.history["sh"]["vr_m_s"])
     hist = figures.history_figure(answer)
-    assert len(hist.data) == 4 * len(answer.laws) + 1
+    assert len(hist["data"]) == 4 * len(answer.laws) + 1
+    json.dumps([fig, rms, loop, hist])  # plain JSON, as dcc.Graph sends it
     assert figures.law_colour("passive") != figures.law_colour("sh")
 
 
@@ -365,8 +368,8 @@ def test_the_ride_and_modes_figures_carry_their_numbers():
     ride = {"laws": ["passive", "sh"], "wd_rms_m_s2": [0.3, 0.2], "sperling_wz": [2.9, 2.7],
             "en12299_lateral": [2.0, 1.5]}
     fig = figures.ride_figure(ride)
-    assert [list(t.y) for t in fig.data] == [[0.3, 0.2], [2.9, 2.7], [2.0, 1.5]]
+    assert [t["y"] for t in fig["data"]] == [[0.3, 0.2], [2.9, 2.7], [2.0, 1.5]]
     modes = eng.linear_modes(ExploreState())
     fig = figures.modes_figure(modes)
-    assert len(fig.data) == 2 + 3
-    assert list(fig.data[0].x) == modes["locus"]["real"][0]
+    assert len(fig["data"]) == 2 + 3
+    assert fig["data"][0]["x"] == modes["locus"]["real"][0]

@@ -168,8 +168,6 @@ def test_explore_end_to_end(server, browser, tmp_path):
     # the page with a pinned setting: the README's picture
     shot = tmp_path / "explore.png"
     page.screenshot(path=str(shot), full_page=False)
-    page.screenshot(path=str(tmp_path / "full.png"), full_page=True)
-    shutil.copyfile(tmp_path / "full.png", "/tmp/explore-full.png")
     assert shot.stat().st_size > 10_000
     if os.environ.get("RAILDAMP_SCREENSHOT") == "docs":
         shutil.copyfile(shot, ROOT / "docs" / "images" / "explore.png")

@@ -623,24 +623,40 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         }""",
         Output("query-echo", "data"), Input("query", "data"), prevent_initial_call=True)
 
-    @app.callback([Output(f"graph-{n}", "figure") for n in _FIGURES if n != "ride"]
-                  + [Output("table", "children")],
-                  Input("answer-token", "data"), Input("pinned", "data"),
-                  State("client", "data"), prevent_initial_call=True)
-    def draw(token, pinned, client):
+    def last_answer(client: str) -> tuple[Answer, list[dict] | None]:
         s = session(client)
         with s.lock:
             answer, previous = s.answer, s.previous
         if answer is None:
             raise PreventUpdate
+        return answer, previous
+
+    # one callback per group of views: each is drawn as soon as it is ready, the
+    # transmissibility and the table first
+    @app.callback(Output("graph-transmissibility", "figure"), Output("table", "children"),
+                  Input("answer-token", "data"), Input("pinned", "data"),
+                  State("client", "data"), prevent_initial_call=True)
+    def draw_main(token, pinned, client):
+        answer, previous = last_answer(client)
         rows = table_rows(answer, previous)
         table = _table(rows, best_laws(answer.table))
         token_div = html.Div(id="answer-id", **{"data-ticket": str(token["ticket"]),
                                                 "data-query": answer.state.to_query()})
         return (figures.transmissibility_figure(answer, pinned=pinned),
-                figures.rms_figure(answer, pinned=pinned), figures.history_figure(answer),
-                figures.loop_figure(answer), figures.modes_figure(answer.modes),
                 html.Div([table, token_div]))
+
+    @app.callback(Output("graph-rms", "figure"), Input("answer-token", "data"),
+                  Input("pinned", "data"), State("client", "data"), prevent_initial_call=True)
+    def draw_rms(_token, pinned, client):
+        return figures.rms_figure(last_answer(client)[0], pinned=pinned)
+
+    @app.callback(Output("graph-history", "figure"), Output("graph-loop", "figure"),
+                  Output("graph-modes", "figure"), Input("answer-token", "data"),
+                  State("client", "data"), prevent_initial_call=True)
+    def draw_time(_token, client):
+        answer = last_answer(client)[0]
+        return (figures.history_figure(answer), figures.loop_figure(answer),
+                figures.modes_figure(answer.modes))
 
     @app.callback(Output("graph-ride", "figure"), Output("ride-done", "data"),
                   Output("ride-error", "children"),
@@ -653,7 +669,7 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         if answer is None or token is None:
             raise PreventUpdate
         try:
-            data = engine.run(client, token["ticket"], ride_comfort, answer.state)
+            data = engine.run(client, token["ticket"], ride_comfort, answer.state, job="ride")
         except Superseded:
             raise PreventUpdate from None
         except RaildampError as exc:
@@ -737,11 +753,13 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         if not warm.ready:
             return html.Span(f"compiling: {warm.message} …", id="status-text",
                              **{"data-ready": "0"})
-        done, total = engine.progress.get(client, (0, 0))
-        busy = token is None or (total and done < total)
-        text = "computing …" if busy else f"updated in {token['seconds']:.2f} s"
+        job, done, total = engine.progress.get(client, ("sweep", 0, 0))
         if total and done < total:
-            text = f"computing {done}/{total} …"
+            text = f"computing the {job} {done}/{total} …"
+        elif token is None:
+            text = "computing …"
+        else:
+            text = f"curves updated in {token['seconds']:.2f} s (engine)"
         if warm.error:
             text += f" (start-up: {warm.error})"
         return html.Span(f"{text} · kernels ready ({warm.seconds:.1f} s at start)",

@@ -41,7 +41,7 @@ HISTORY_PERIODS = 3
 #: The history run lasts this long before those periods (at most the state's duration) [s].
 _HISTORY_LEAD_S = 20.0
 #: Most points kept per history signal.
-_HISTORY_POINTS = 1500
+_HISTORY_POINTS = 400
 #: Chunks of a sweep (a superseded call stops between two).
 _CHUNKS = 4
 
@@ -391,7 +391,8 @@ class Engine:
         self._guard = threading.Lock()
         self._latest: dict[str, int] = {}
         self._count = 0
-        self.progress: dict[str, tuple[int, int]] = {}
+        #: Per page: (job, done, total) of its last call.
+        self.progress: dict[str, tuple[str, int, int]] = {}
 
     def ticket(self, client: str) -> int:
         """A new ticket for ``client``'s latest change (older tickets become stale).
@@ -457,7 +458,7 @@ class Engine:
                 raise Superseded("a newer change arrived")
             return function(*args, **kwargs)
 
-    def run(self, client: str, ticket: int, function: Callable, *args):
+    def run(self, client: str, ticket: int, function: Callable, *args, job: str = "sweep"):
         """``function(*args, progress=...)`` under :meth:`call`, stopped between its chunks
         when superseded; its progress is kept in :attr:`progress` under ``client``.
 
@@ -471,6 +472,8 @@ class Engine:
             The work (:func:`compute`, :func:`ride_comfort`); it takes ``progress=``.
         *args
             Its arguments.
+        job : str
+            What it is, for :attr:`progress` (``"sweep"``, ``"ride"``).
 
         Returns
         -------
@@ -483,7 +486,7 @@ class Engine:
             A newer change arrived; nothing is returned.
         """
         def progress(done: int, total: int) -> None:
-            self.progress[client] = (done, total)
+            self.progress[client] = (job, done, total)
             if not self.is_latest(client, ticket):
                 raise Superseded("a newer change arrived")
 

@@ -1,15 +1,17 @@
 """The figures of ``raildamp explore`` (Plotly), from an :class:`~raildamp.explore.engine.Answer`.
 
-Each function returns a ``plotly.graph_objects.Figure``; a pinned setting (:func:`pin`)
-is drawn as faint dotted curves under the current ones. Passive, the reference, is grey
-and dashed; every law keeps its colour across the views.
+Each function returns a Plotly figure as a plain dict (``{"data": [...], "layout": {...}}``,
+what ``dcc.Graph`` and ``plotly.js`` take): built without ``plotly.graph_objects``'
+validation, which would cost more than the engine call on every change. A pinned setting
+(:func:`pin`) is drawn as faint dotted curves under the current ones. Passive, the
+reference, is grey and dashed; every law keeps its colour across the views.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .engine import REFERENCE_LAW, Answer
+from .engine import REFERENCE_LAW, RIDE_METRICS, Answer
 
 __all__ = ["pin", "transmissibility_figure", "rms_figure", "history_figure", "loop_figure",
            "ride_figure", "modes_figure", "RMS_COLUMNS", "law_colour"]
@@ -20,8 +22,8 @@ RMS_COLUMNS = (("rms_displacement_m", "r.m.s. displacement [m]"),
                ("rms_acceleration_m_s2", "r.m.s. acceleration [m/s²]"))
 _PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
             "#17becf", "#bcbd22", "#7f7f7f")
-_LAYOUT = dict(template="plotly_white", margin=dict(l=60, r=20, t=40, b=50), height=360,
-               legend=dict(orientation="h", y=-0.22), uirevision="keep")
+_AXIS = {"gridcolor": "#e8e8e8", "zerolinecolor": "#cccccc", "linecolor": "#999999",
+         "showline": True, "automargin": True}
 
 
 def law_colour(law: str) -> str:
@@ -46,7 +48,48 @@ def law_colour(law: str) -> str:
 
 
 def _line(law: str) -> dict:
-    return dict(color=law_colour(law), width=2, dash="dash" if law == REFERENCE_LAW else "solid")
+    return {"color": law_colour(law), "width": 2,
+            "dash": "dash" if law == REFERENCE_LAW else "solid"}
+
+
+def _list(values) -> list:
+    """Values as a plain list (sent as JSON numbers, not as a packed binary array: the page's
+    curves hold the engine's float64 values as they are); NaN/inf as None."""
+    arr = np.asarray(values, dtype=float)
+    return [float(v) if np.isfinite(v) else None for v in arr]
+
+
+def _layout(title: str, *, height: int = 360, **extra) -> dict:
+    layout = {"title": {"text": title, "x": 0.02}, "height": height,
+              "margin": {"l": 60, "r": 20, "t": 50, "b": 50},
+              "legend": {"orientation": "h", "y": -0.2}, "uirevision": "keep",
+              "paper_bgcolor": "white", "plot_bgcolor": "white", "hovermode": "closest",
+              "xaxis": dict(_AXIS), "yaxis": dict(_AXIS)}
+    layout.update(extra)
+    return layout
+
+
+def _panels(layout: dict, rows: int, cols: int, titles, *, gap: float = 0.08,
+            shared_x: bool = False) -> list[tuple[str, str]]:
+    """Axes of a ``rows × cols`` grid in ``layout``; the (xref, yref) of each panel."""
+    width = (1.0 - gap * (cols - 1)) / cols
+    height = (1.0 - 1.6 * gap * (rows - 1)) / rows
+    refs, notes = [], []
+    for i in range(rows * cols):
+        r, c = divmod(i, cols)
+        n = "" if i == 0 else str(i + 1)
+        x0 = c * (width + gap)
+        y1 = 1.0 - r * (height + 1.6 * gap)
+        layout[f"xaxis{n}"] = dict(_AXIS, domain=[x0, x0 + width], anchor=f"y{n}")
+        layout[f"yaxis{n}"] = dict(_AXIS, domain=[y1 - height, y1], anchor=f"x{n}")
+        if shared_x and r < rows - 1:
+            layout[f"xaxis{n}"]["matches"] = f"x{(rows - 1) * cols + c + 1}"
+        notes.append({"text": titles[i], "x": x0 + width / 2, "y": y1, "xref": "paper",
+                      "yref": "paper", "xanchor": "center", "yanchor": "bottom",
+                      "showarrow": False, "font": {"size": 13}})
+        refs.append((f"x{n}", f"y{n}"))
+    layout["annotations"] = notes
+    return refs
 
 
 def pin(answer: Answer) -> dict:
@@ -64,24 +107,23 @@ def pin(answer: Answer) -> dict:
     """
     columns = ("transmissibility",) + tuple(c for c, _ in RMS_COLUMNS)
     return {"query": answer.state.to_query(),
-            "frequency_hz": answer.frequency_hz.tolist(),
-            "curves": {law: {c: answer.metric(law, c).tolist() for c in columns}
+            "frequency_hz": _list(answer.frequency_hz),
+            "curves": {law: {c: _list(answer.metric(law, c)) for c in columns}
                        for law in answer.laws}}
 
 
-def _pinned_traces(fig, pinned: dict | None, column: str, **where) -> None:
+def _pinned(pinned: dict | None, column: str, *, refs=("x", "y"), legend: bool = True) -> list:
     if not pinned:
-        return
-    f = pinned["frequency_hz"]
-    for law, curves in pinned["curves"].items():
-        fig.add_trace(dict(type="scatter", x=f, y=curves[column], mode="lines",
-                           name=f"{law} (pinned)", legendgroup=f"pin-{law}",
-                           showlegend="row" not in where or where.get("col") == 1,
-                           line=dict(color=law_colour(law), width=1.5, dash="dot"),
-                           opacity=0.45, hoverinfo="skip", meta="pinned"), **where)
+        return []
+    return [{"type": "scatter", "x": pinned["frequency_hz"], "y": curves[column],
+             "mode": "lines", "name": f"{law} (pinned)", "legendgroup": f"pin-{law}",
+             "showlegend": legend, "xaxis": refs[0], "yaxis": refs[1],
+             "line": {"color": law_colour(law), "width": 1.5, "dash": "dot"},
+             "opacity": 0.45, "hoverinfo": "skip", "meta": "pinned"}
+            for law, curves in pinned["curves"].items()]
 
 
-def transmissibility_figure(answer: Answer, *, pinned: dict | None = None):
+def transmissibility_figure(answer: Answer, *, pinned: dict | None = None) -> dict:
     """Transmissibility ``H`` of each law against passive over the band.
 
     Parameters
@@ -93,24 +135,21 @@ def transmissibility_figure(answer: Answer, *, pinned: dict | None = None):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        One curve per law (``meta`` = the law's name), pinned curves first.
+    dict
+        The figure: pinned curves first, then one curve per law (``meta`` = its name).
     """
-    import plotly.graph_objects as go
-
-    fig = go.Figure()
-    _pinned_traces(fig, pinned, "transmissibility")
-    for law in answer.laws:
-        fig.add_trace(go.Scatter(x=_list(answer.frequency_hz),
-                                 y=_list(answer.metric(law, "transmissibility")),
-                                 mode="lines", name=law, line=_line(law), meta=law))
-    fig.update_layout(title="Transmissibility H = a_rms(carbody) / a_rms(track)",
-                      xaxis_title="frequency [Hz]", yaxis_title="H [-]", yaxis_type="log",
-                      **_LAYOUT)
-    return fig
+    f = _list(answer.frequency_hz)
+    data = _pinned(pinned, "transmissibility")
+    data += [{"type": "scatter", "x": f, "y": _list(answer.metric(law, "transmissibility")),
+              "mode": "lines", "name": law, "line": _line(law), "meta": law}
+             for law in answer.laws]
+    layout = _layout("Transmissibility H = a_rms(carbody) / a_rms(track)")
+    layout["xaxis"]["title"] = {"text": "frequency [Hz]"}
+    layout["yaxis"].update(title={"text": "H [-]"}, type="log")
+    return {"data": data, "layout": layout}
 
 
-def rms_figure(answer: Answer, *, pinned: dict | None = None):
+def rms_figure(answer: Answer, *, pinned: dict | None = None) -> dict:
     """r.m.s. carbody displacement, velocity and acceleration against frequency.
 
     Parameters
@@ -122,26 +161,26 @@ def rms_figure(answer: Answer, *, pinned: dict | None = None):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        Three panels.
+    dict
+        The figure: three panels.
     """
-    from plotly.subplots import make_subplots
+    layout = _layout("Carbody response")
+    refs = _panels(layout, 1, 3, [t for _, t in RMS_COLUMNS])
+    f = _list(answer.frequency_hz)
+    data: list = []
+    for i, ((column, _), (xr, yr)) in enumerate(zip(RMS_COLUMNS, refs)):
+        data += _pinned(pinned, column, refs=(xr, yr), legend=i == 0)
+        data += [{"type": "scatter", "x": f, "y": _list(answer.metric(law, column)),
+                  "mode": "lines", "name": law, "legendgroup": law, "showlegend": i == 0,
+                  "line": _line(law), "meta": law, "xaxis": xr, "yaxis": yr}
+                 for law in answer.laws]
+        n = "" if i == 0 else str(i + 1)
+        layout[f"yaxis{n}"]["type"] = "log"
+        layout[f"xaxis{n}"]["title"] = {"text": "frequency [Hz]"}
+    return {"data": data, "layout": layout}
 
-    fig = make_subplots(rows=1, cols=3, subplot_titles=[t for _, t in RMS_COLUMNS])
-    for col, (column, _) in enumerate(RMS_COLUMNS, start=1):
-        _pinned_traces(fig, pinned, column, row=1, col=col)
-        for law in answer.laws:
-            fig.add_trace(dict(type="scatter", x=_list(answer.frequency_hz),
-                               y=_list(answer.metric(law, column)), mode="lines", name=law,
-                               legendgroup=law, showlegend=col == 1, line=_line(law), meta=law),
-                          row=1, col=col)
-        fig.update_yaxes(type="log", row=1, col=col)
-        fig.update_xaxes(title_text="frequency [Hz]", row=1, col=col)
-    fig.update_layout(title="Carbody response", **_LAYOUT)
-    return fig
 
-
-def history_figure(answer: Answer):
+def history_figure(answer: Answer) -> dict:
     """The time histories at the history frequency: carbody and track displacement,
     damper velocity, damper force and stroke.
 
@@ -152,38 +191,32 @@ def history_figure(answer: Answer):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        Four panels sharing the time axis.
+    dict
+        The figure: four panels sharing the time axis.
     """
-    from plotly.subplots import make_subplots
-
-    panels = (("y1_m", "carbody y1 [m]"), ("vr_m_s", "damper velocity vr [m/s]"),
+    panels = (("y1_m", "carbody y1 and track yw [m]"), ("vr_m_s", "damper velocity vr [m/s]"),
               ("force_n", "damper force c·vr [N]"), ("stroke_m", "stroke y1 − y2 [m]"))
-    fig = make_subplots(rows=2, cols=2, subplot_titles=[t for _, t in panels],
-                        shared_xaxes=True)
-    for i, (signal, _) in enumerate(panels):
-        row, col = divmod(i, 2)
+    f = answer.state.history_frequency_hz
+    layout = _layout(f"Time history at {f:g} Hz (last periods of the run)", height=480)
+    refs = _panels(layout, 2, 2, [t for _, t in panels], shared_x=True)
+    data: list = []
+    first = answer.history[answer.laws[0]]
+    data.append({"type": "scatter", "x": _list(first["time_s"]), "y": _list(first["yw_m"]),
+                 "mode": "lines", "name": "track yw", "line": {"color": "#bbbbbb", "width": 1},
+                 "xaxis": refs[0][0], "yaxis": refs[0][1]})
+    for i, ((signal, _), (xr, yr)) in enumerate(zip(panels, refs)):
         for law in answer.laws:
             h = answer.history[law]
-            fig.add_trace(dict(type="scatter", x=_list(h["time_s"]), y=_list(h[signal]),
-                               mode="lines",
-                               name=law, legendgroup=law, showlegend=i == 0, line=_line(law),
-                               meta=law), row=row + 1, col=col + 1)
-        if signal == "y1_m":
-            h = answer.history[answer.laws[0]]
-            fig.add_trace(dict(type="scatter", x=_list(h["time_s"]), y=_list(h["yw_m"]),
-                               mode="lines",
-                               name="track yw", line=dict(color="#bbbbbb", width=1)),
-                          row=1, col=1)
-    for col in (1, 2):
-        fig.update_xaxes(title_text="time [s]", row=2, col=col)
-    f = answer.state.history_frequency_hz
-    fig.update_layout(title=f"Time history at {f:g} Hz (last periods of the run)",
-                      **(_LAYOUT | {"height": 480}))
-    return fig
+            data.append({"type": "scatter", "x": _list(h["time_s"]), "y": _list(h[signal]),
+                         "mode": "lines", "name": law, "legendgroup": law,
+                         "showlegend": i == 0, "line": _line(law), "meta": law,
+                         "xaxis": xr, "yaxis": yr})
+    for n in ("3", "4"):
+        layout[f"xaxis{n}"]["title"] = {"text": "time [s]"}
+    return {"data": data, "layout": layout}
 
 
-def loop_figure(answer: Answer):
+def loop_figure(answer: Answer) -> dict:
     """The damper's force–velocity loop at the history frequency.
 
     Parameters
@@ -193,24 +226,19 @@ def loop_figure(answer: Answer):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        One loop per law.
+    dict
+        The figure: one loop per law.
     """
-    import plotly.graph_objects as go
-
-    fig = go.Figure()
-    for law in answer.laws:
-        h = answer.history[law]
-        fig.add_trace(go.Scatter(x=_list(h["vr_m_s"]), y=_list(h["force_n"]), mode="lines",
-                                 name=law,
-                                 line=_line(law), meta=law))
-    fig.update_layout(title=f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz",
-                      xaxis_title="damper velocity vr [m/s]", yaxis_title="force [N]",
-                      **_LAYOUT)
-    return fig
+    data = [{"type": "scatter", "x": _list(answer.history[law]["vr_m_s"]),
+             "y": _list(answer.history[law]["force_n"]), "mode": "lines", "name": law,
+             "line": _line(law), "meta": law} for law in answer.laws]
+    layout = _layout(f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz")
+    layout["xaxis"]["title"] = {"text": "damper velocity vr [m/s]"}
+    layout["yaxis"]["title"] = {"text": "force [N]"}
+    return {"data": data, "layout": layout}
 
 
-def ride_figure(ride: dict, *, state=None):
+def ride_figure(ride: dict, *, state=None) -> dict:
     """Ride comfort per law: W_d r.m.s., Sperling W_z and the EN 12299 lateral term.
 
     Parameters
@@ -222,26 +250,22 @@ def ride_figure(ride: dict, *, state=None):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        Three bar panels, one bar per law (lower is better).
+    dict
+        The figure: three bar panels, one bar per law (lower is better).
     """
-    from plotly.subplots import make_subplots
-
-    from .engine import RIDE_METRICS
-
-    fig = make_subplots(rows=1, cols=len(RIDE_METRICS), subplot_titles=[t for _, t in RIDE_METRICS])
-    laws = list(ride["laws"])
-    for col, (key, _) in enumerate(RIDE_METRICS, start=1):
-        fig.add_trace(dict(type="bar", x=laws, y=_list(ride[key]), showlegend=False,
-                           marker=dict(color=[law_colour(l) for l in laws]), meta=key,
-                           texttemplate="%{y:.3g}", textposition="outside"), row=1, col=col)
     where = "" if state is None else (f" on {state.track} at {state.speed_kmh:g} km/h "
                                       f"(seed {state.track_seed}, {state.ride_duration_s:g} s)")
-    fig.update_layout(title="Ride comfort" + where, **(_LAYOUT | {"height": 340}))
-    return fig
+    layout = _layout("Ride comfort" + where, height=340)
+    refs = _panels(layout, 1, len(RIDE_METRICS), [t for _, t in RIDE_METRICS])
+    laws = list(ride["laws"])
+    data = [{"type": "bar", "x": laws, "y": _list(ride[key]), "showlegend": False,
+             "marker": {"color": [law_colour(l) for l in laws]}, "meta": key,
+             "texttemplate": "%{y:.3g}", "textposition": "outside", "xaxis": xr, "yaxis": yr}
+            for (key, _), (xr, yr) in zip(RIDE_METRICS, refs)]
+    return {"data": data, "layout": layout}
 
 
-def modes_figure(modes: dict):
+def modes_figure(modes: dict) -> dict:
     """The root locus of the linear modes with the dampers at a constant coefficient from
     ``cmin`` to ``cmax``, with passive, ``cmin`` and ``cmax`` marked.
 
@@ -252,35 +276,28 @@ def modes_figure(modes: dict):
 
     Returns
     -------
-    plotly.graph_objects.Figure
-        Eigenvalues in the upper half plane (real part against imaginary part [1/s]).
+    dict
+        The figure: eigenvalues in the upper half plane (real against imaginary part
+        [1/s], log scale).
     """
-    import plotly.graph_objects as go
-
-    fig = go.Figure()
     locus = modes["locus"]
-    for i, (re, im) in enumerate(zip(locus["real"], locus["imag"]), start=1):
-        fig.add_trace(go.Scatter(x=re, y=im, mode="lines", name=f"mode {i} (cmin → cmax)",
-                                 line=dict(color="#999999", width=2),
-                                 customdata=locus["c"],
-                                 hovertemplate="c = %{customdata:.0f} N·s/m<extra></extra>"))
+    data = [{"type": "scatter", "x": re, "y": im, "mode": "lines",
+             "name": f"mode {i} (cmin → cmax)", "line": {"color": "#999999", "width": 2},
+             "customdata": locus["c"],
+             "hovertemplate": "c = %{customdata:.0f} N·s/m<extra></extra>"}
+            for i, (re, im) in enumerate(zip(locus["real"], locus["imag"]), start=1)]
     symbols = {"passive": "diamond", "cmin": "circle-open", "cmax": "circle"}
     for mark in modes["marks"]:
-        fig.add_trace(go.Scatter(
-            x=[m["real"] for m in mark["modes"]], y=[m["imag"] for m in mark["modes"]],
-            mode="markers+text", name=f"{mark['label']} (c = {mark['c']:g} N·s/m)",
-            marker=dict(symbol=symbols.get(mark["label"], "x"), size=10),
-            text=[f"{m['frequency_hz']:.3g} Hz, ζ {m['damping_ratio']:.3f}"
-                  for m in mark["modes"]] if mark["label"] == "passive" else None,
-            textposition="middle left"))
-    fig.update_layout(title="Linear modes: root locus over the damper coefficient",
-                      xaxis_title="real part [1/s]", yaxis_title="imaginary part [1/s]",
-                      yaxis_type="log", **_LAYOUT)
-    return fig
-
-
-def _list(values) -> list:
-    """Values as a plain list (sent as JSON numbers, not as a packed binary array: the page's
-    curves hold the engine's float64 values as they are); NaN/inf as None."""
-    arr = np.asarray(values, dtype=float)
-    return [float(v) if np.isfinite(v) else None for v in arr]
+        trace = {"type": "scatter", "x": [m["real"] for m in mark["modes"]],
+                 "y": [m["imag"] for m in mark["modes"]], "mode": "markers",
+                 "name": f"{mark['label']} (c = {mark['c']:g} N·s/m)",
+                 "marker": {"symbol": symbols.get(mark["label"], "x"), "size": 10}}
+        if mark["label"] == "passive":
+            trace.update(mode="markers+text", textposition="middle left",
+                         text=[f"{m['frequency_hz']:.3g} Hz, ζ {m['damping_ratio']:.3f}"
+                               for m in mark["modes"]])
+        data.append(trace)
+    layout = _layout("Linear modes: root locus over the damper coefficient")
+    layout["xaxis"]["title"] = {"text": "real part [1/s]"}
+    layout["yaxis"].update(title={"text": "imaginary part [1/s]"}, type="log")
+    return {"data": data, "layout": layout}
