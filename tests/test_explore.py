@@ -373,3 +373,75 @@ def test_the_ride_and_modes_figures_carry_their_numbers():
     fig = figures.modes_figure(modes)
     assert len(fig["data"]) == 2 + 3
     assert fig["data"][0]["x"] == modes["locus"]["real"][0]
+
+
+# -- damper, sensors, evaluation and a model file: what the command must carry -------------------
+
+def _run_exported(state, tmp_path, monkeypatch, *, model_file=None):
+    from raildamp.cli import main
+
+    (tmp_path / "p.toml").write_text(parameter_toml(state), encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    argv = sweep_argv(state, params_path="p.toml", out_path="out.json", model_file=model_file)
+    assert main(argv[1:]) == 0
+    rows = json.loads((tmp_path / "out.json").read_text())["rows"]
+    return argv, {k: np.array([r[k] for r in rows]) for k in rows[0]}
+
+
+@pytest.mark.slow
+def test_the_command_carries_the_damper_sensors_and_evaluation(tmp_path, monkeypatch):
+    state = ExploreState(laws=("sh",), **QUICK, damper="lag", damper_tau_s=0.01,
+                         sensors="typical", estimator="kalman", noise_scale=0.5,
+                         sensor_seed=3, evaluation="sampled", controller_period_s=0.001)
+    page = eng.compute(state)
+    ideal = eng.compute(ExploreState(laws=("sh",), **QUICK))
+    assert np.max(np.abs(page.metric("sh", "transmissibility")
+                         - ideal.metric("sh", "transmissibility"))) > 1e-4
+    argv, columns = _run_exported(state, tmp_path, monkeypatch)
+    assert "--controller-period" in argv
+    for mine, theirs in zip(page.table, eng.law_table(columns, page.laws)):
+        for key, *_ in eng.TABLE_METRICS:
+            assert theirs[key] == pytest.approx(mine[key], rel=1e-9, abs=0), key
+
+
+@pytest.mark.slow
+def test_a_model_file_joins_the_choice_and_its_command_names_the_file(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from raildamp.explore import figures
+    from raildamp.explore.app import create_app
+    from raildamp.explore.state import explorable_models
+
+    import raildamp.models.base as models
+
+    monkeypatch.setattr(models, "_MODELS", dict(models._MODELS))  # registered for this test
+    path = str(Path(__file__).resolve().parents[1] / "examples" / "custom_model.py")
+    app = create_app(warm_up=False, model_file=path, say=lambda text: None)
+    assert app._raildamp["model_error"] is None
+    assert "carbody-bogie-wheelset" in explorable_models()
+    assert "full-lateral" not in explorable_models()       # speed-dependent: not yet
+    state = ExploreState(laws=("sh",), **QUICK, model="carbody-bogie-wheelset")
+    page = eng.compute(state)
+    assert set(page.history["sh"]) == {"time_s", "y1_m", "c_n_s_m"}
+    assert len(figures.history_figure(page)["data"]) == 2 * 2
+    assert figures.loop_figure(page)["data"] == []
+    argv, columns = _run_exported(state, tmp_path, monkeypatch, model_file=path)
+    assert argv[argv.index("--model-file") + 1] == path
+    for mine, theirs in zip(page.table, eng.law_table(columns, page.laws)):
+        assert theirs["mean_transmissibility"] == pytest.approx(mine["mean_transmissibility"],
+                                                                rel=1e-9, abs=0)
+
+
+def test_a_model_file_that_fails_to_load_is_reported_and_the_app_runs(tmp_path):
+    from raildamp.explore.app import create_app
+
+    bad = tmp_path / "bad_model.py"
+    bad.write_text("raise RuntimeError('no such vehicle')\n", encoding="utf-8")
+    lines = []
+    app = create_app(warm_up=False, model_file=str(bad), say=lines.append)
+    error = app._raildamp["model_error"]
+    assert error.startswith(f"the model file {bad} did not load") and "no such vehicle" in error
+    assert lines == [f"raildamp explore: {error}"]
+    client = app.server.test_client()
+    layout = client.get("/_dash-layout")
+    assert layout.status_code == 200 and b"no such vehicle" in layout.data

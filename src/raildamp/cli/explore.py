@@ -26,6 +26,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--port", type=_port, default=8050,
                    help="port on 127.0.0.1 (default 8050; 0: any free port, printed)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    p.add_argument("--model-file", default=None, metavar="FILE.py",
+                   help="a Python file defining VehicleModel instances (MODEL = ...): its "
+                        "models join the page's model choice (a file that fails to load is "
+                        "reported in the page; the server runs without it)")
     p.set_defaults(run=run)
 
 
@@ -55,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     def say(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
-    app = create_app(say=say, warm_up=True)
+    app = create_app(say=say, warm_up=True, model_file=args.model_file)
     server = make_server(app.server, port=args.port)  # before compiling: a busy port fails at once
     app._raildamp["start_warm_up"]()
     try:

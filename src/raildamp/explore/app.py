@@ -23,8 +23,8 @@ from typing import Any
 
 from ..errors import RaildampError
 from .engine import REFERENCE_LAW, TABLE_METRICS, Answer, Engine, Superseded, best_laws
-from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MAX_SPEED_KMH, MODELS,
-                    SENSOR_CHAINS, ExploreState, parameter_controls, selectable_laws,
+from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MAX_SPEED_KMH, SENSOR_CHAINS,
+                    ExploreState, explorable_models, parameter_controls, selectable_laws,
                     state_from_query)
 
 __all__ = ["create_app", "state_from_controls", "controls_from_state", "disabled_reasons",
@@ -290,7 +290,7 @@ def _number_input(id_: str, value, *, low, high, step="any"):
                      debounce=True, style={"width": "100px"})
 
 
-def _layout(initial: ExploreState):
+def _layout(initial: ExploreState, *, model_error: str | None = None):
     from dash import dcc, html
 
     from ..excitation.spectra import list_spectra
@@ -316,9 +316,11 @@ def _layout(initial: ExploreState):
                                           title=f"range {p.low:g} … {p.high:g} {p.unit}")))
     controls = html.Div([
         _group("model", dcc.Dropdown(id="model", options=[
-            {"label": m, "value": m} for m in MODELS] + [
+            {"label": m, "value": m} for m in explorable_models()] + [
             {"label": "full-lateral (not in explore yet)", "value": "full-lateral",
-             "disabled": True}], value=c["model"], clearable=False)),
+             "disabled": True}], value=c["model"], clearable=False),
+               html.Div(model_error or "", id="model-error", role="alert",
+                        style={"color": "#b00020", "fontSize": "12px"})),
         _group(f"laws (up to {MAX_LAWS}, each against passive)", *law_boxes),
         _group("law parameters", *sliders),
         _group("damper",
@@ -464,7 +466,8 @@ class _WarmUp:
         self.error: str | None = None
 
 
-def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print):
+def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print,
+               model_file: str | None = None):
     """The Dash app of ``raildamp explore``.
 
     Parameters
@@ -477,6 +480,11 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         ``say``; requests wait for it). False: the page is ready at once.
     say : callable
         Where progress lines go (the terminal).
+    model_file : str, optional
+        A Python file of vehicle models (``--model-file``; the only path the app reads,
+        given on the command line, never by the page). Its models join the model choice;
+        a file that fails to load is reported in the page and the terminal, and the app
+        runs without it.
 
     Returns
     -------
@@ -495,9 +503,19 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
     engine = engine or Engine()
     sessions: dict[str, Session] = {}
     warm = _WarmUp()
+    model_error = None
+    if model_file is not None:
+        from ..models import load_model_file
+
+        try:
+            loaded = load_model_file(model_file)
+            say(f"raildamp explore: {model_file}: {', '.join(m.name for m in loaded)}")
+        except (RaildampError, OSError, SyntaxError, ImportError) as exc:
+            model_error = f"the model file {model_file} did not load: {exc}"
+            say(f"raildamp explore: {model_error}")
     app = dash.Dash(__name__, title="raildamp explore", update_title=None,
                     assets_folder="_no_assets")
-    app.layout = lambda: _layout(ExploreState())
+    app.layout = lambda: _layout(ExploreState(), model_error=model_error)
     keys = [c.key for c in parameter_controls()]
 
     def session(client: str) -> Session:
@@ -525,7 +543,7 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
         warm.message = "ready"
     # the CLI starts the warm-up once the port is bound; tests read the engine and sessions
     parts = {"engine": engine, "sessions": sessions, "warm": warm,
-             "start_warm_up": start_warm_up}
+             "start_warm_up": start_warm_up, "model_error": model_error}
     app._raildamp = parts  # type: ignore[attr-defined]
 
     control_inputs = [Input(f"law-{i}", "value") for i in range(MAX_LAWS)] + [
@@ -722,11 +740,12 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print)
             html.H4("Export", style={"margin": "2px 0"}),
             html.Div("Save the parameter file as raildamp-explore.toml (button below), then "
                      "run:"),
-            html.Pre(sweep_command(answer.state), id="export-command",
+            html.Pre(sweep_command(answer.state, model_file=model_file), id="export-command",
                      style={"whiteSpace": "pre-wrap", "background": "#f0f0f0",
                             "padding": "6px"}),
             html.Div("and for the ride-comfort view:"),
-            html.Pre(ride_command(answer.state), id="export-ride-command",
+            html.Pre(ride_command(answer.state, model_file=model_file),
+                     id="export-ride-command",
                      style={"whiteSpace": "pre-wrap", "background": "#f0f0f0",
                             "padding": "6px"}),
             html.Pre(text, id="export-toml", style={"maxHeight": "240px", "overflowY": "auto",

@@ -213,15 +213,24 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
     every = max(1, n_window // _HISTORY_POINTS)
     result = simulate(list(laws), SteppedSine([f], amplitude=state.amplitude_m), params=params,
                       history_every=every, **kwargs)
+    from ..models import get_model
+
+    model = get_model(state.model)
+    y, v = model.reference_outputs[0], model.reference_outputs[1]
     out = {}
     for law in laws:
         h = result.history_of(law)
         keep = h["time_s"] >= h["time_s"][-1] - window_s
-        vr = h["v1_m_s"] - h["v2_m_s"]
-        out[law] = {"time_s": h["time_s"][keep], "y1_m": h["y1_m"][keep],
-                    "yw_m": h["yw_m"][keep], "stroke_m": (h["y1_m"] - h["y2_m"])[keep],
-                    "vr_m_s": vr[keep], "force_n": (h["c_n_s_m"] * vr)[keep],
-                    "c_n_s_m": h["c_n_s_m"][keep]}
+        c = h[[n for n in h if n.startswith("c_n_s_m")][0]]
+        views = {"time_s": h["time_s"], "y1_m": h[y], "c_n_s_m": c}
+        if {"y2_m", "v2_m_s"} <= set(h) and {y, v} == {"y1_m", "v1_m_s"}:
+            # the quarter model's damper sits between y1 and y2 (a model file's need not:
+            # its time views show the reference output and the coefficient only)
+            vr = h["v1_m_s"] - h["v2_m_s"]
+            views.update(stroke_m=h["y1_m"] - h["y2_m"], vr_m_s=vr, force_n=c * vr)
+        if "yw_m" in h:
+            views["yw_m"] = h["yw_m"]
+        out[law] = {k: np.asarray(x)[keep] for k, x in views.items()}
     return out
 
 

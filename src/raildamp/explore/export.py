@@ -48,8 +48,14 @@ def parameter_toml(state: ExploreState) -> str:
             return f.read()
 
 
+def _model_options(state: ExploreState, model_file: str | None) -> list[str]:
+    if state.model == "quarter-lateral":
+        return []
+    return (["--model-file", model_file] if model_file else []) + ["--model", state.model]
+
+
 def sweep_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
-               out_path: str = OUT_FILE) -> list[str]:
+               out_path: str = OUT_FILE, model_file: str | None = None) -> list[str]:
     """The ``raildamp sweep`` arguments that reproduce the page's sweep.
 
     Parameters
@@ -60,6 +66,8 @@ def sweep_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
         Where the TOML of :func:`parameter_toml` is saved.
     out_path : str
         The command's output (``.json``: every number in full).
+    model_file : str, optional
+        The ``--model-file`` the server was started with (for a model of that file).
 
     Returns
     -------
@@ -78,14 +86,13 @@ def sweep_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
              "--evaluation", state.evaluation]
     if state.controller_period_s is not None:
         argv += ["--controller-period", repr(float(state.controller_period_s))]
-    if state.model != "quarter-lateral":
-        argv += ["--model", state.model]
+    argv += _model_options(state, model_file)
     argv += ["--out", out_path]
     return argv
 
 
 def sweep_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
-                  out_path: str = OUT_FILE) -> str:
+                  out_path: str = OUT_FILE, model_file: str | None = None) -> str:
     """:func:`sweep_argv` as one shell line.
 
     Parameters
@@ -96,17 +103,20 @@ def sweep_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
         Where the TOML is saved.
     out_path : str
         The command's output.
+    model_file : str, optional
+        The ``--model-file`` the server was started with.
 
     Returns
     -------
     str
         The command, quoted for a POSIX shell.
     """
-    return shlex.join(sweep_argv(state, params_path=params_path, out_path=out_path))
+    return shlex.join(sweep_argv(state, params_path=params_path, out_path=out_path,
+                                 model_file=model_file))
 
 
 def ride_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
-              out_path: str = RIDE_OUT_FILE) -> list[str]:
+              out_path: str = RIDE_OUT_FILE, model_file: str | None = None) -> list[str]:
     """The ``raildamp ride`` arguments that reproduce the page's ride-comfort view.
 
     Parameters
@@ -117,6 +127,8 @@ def ride_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
         Where the TOML of :func:`parameter_toml` is saved.
     out_path : str
         The command's output (``.json``).
+    model_file : str, optional
+        The ``--model-file`` the server was started with.
 
     Returns
     -------
@@ -132,14 +144,13 @@ def ride_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
              "--evaluation", state.evaluation]
     if state.controller_period_s is not None:
         argv += ["--controller-period", repr(float(state.controller_period_s))]
-    if state.model != "quarter-lateral":
-        argv += ["--model", state.model]
+    argv += _model_options(state, model_file)
     argv += ["--out", out_path]
     return argv
 
 
 def ride_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
-                 out_path: str = RIDE_OUT_FILE) -> str:
+                 out_path: str = RIDE_OUT_FILE, model_file: str | None = None) -> str:
     """:func:`ride_argv` as one shell line.
 
     Parameters
@@ -150,10 +161,13 @@ def ride_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
         Where the TOML is saved.
     out_path : str
         The command's output.
+    model_file : str, optional
+        The ``--model-file`` the server was started with.
 
     Returns
     -------
     str
         The command, quoted for a POSIX shell.
     """
-    return shlex.join(ride_argv(state, params_path=params_path, out_path=out_path))
+    return shlex.join(ride_argv(state, params_path=params_path, out_path=out_path,
+                                model_file=model_file))

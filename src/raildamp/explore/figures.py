@@ -194,16 +194,22 @@ def history_figure(answer: Answer) -> dict:
     dict
         The figure: four panels sharing the time axis.
     """
-    panels = (("y1_m", "carbody y1 and track yw [m]"), ("vr_m_s", "damper velocity vr [m/s]"),
-              ("force_n", "damper force c·vr [N]"), ("stroke_m", "stroke y1 − y2 [m]"))
+    first = answer.history[answer.laws[0]]
+    panels: tuple[tuple[str, str], ...] = (
+        ("y1_m", "carbody y1 and track yw [m]"), ("vr_m_s", "damper velocity vr [m/s]"),
+        ("force_n", "damper force c·vr [N]"), ("stroke_m", "stroke y1 − y2 [m]"))
+    if "vr_m_s" not in first:  # a model file's: its reference output and the coefficient
+        panels = (("y1_m", "carbody (reference output) [m]"), ("c_n_s_m", "damper 0: c [N·s/m]"))
     f = answer.state.history_frequency_hz
     layout = _layout(f"Time history at {f:g} Hz (last periods of the run)", height=480)
-    refs = _panels(layout, 2, 2, [t for _, t in panels], shared_x=True)
+    rows = (len(panels) + 1) // 2
+    refs = _panels(layout, rows, 2, [t for _, t in panels], shared_x=True)
     data: list = []
-    first = answer.history[answer.laws[0]]
-    data.append({"type": "scatter", "x": _list(first["time_s"]), "y": _list(first["yw_m"]),
-                 "mode": "lines", "name": "track yw", "line": {"color": "#bbbbbb", "width": 1},
-                 "xaxis": refs[0][0], "yaxis": refs[0][1]})
+    if "yw_m" in first:
+        data.append({"type": "scatter", "x": _list(first["time_s"]), "y": _list(first["yw_m"]),
+                     "mode": "lines", "name": "track yw",
+                     "line": {"color": "#bbbbbb", "width": 1},
+                     "xaxis": refs[0][0], "yaxis": refs[0][1]})
     for i, ((signal, _), (xr, yr)) in enumerate(zip(panels, refs)):
         for law in answer.laws:
             h = answer.history[law]
@@ -211,8 +217,8 @@ def history_figure(answer: Answer) -> dict:
                          "mode": "lines", "name": law, "legendgroup": law,
                          "showlegend": i == 0, "line": _line(law), "meta": law,
                          "xaxis": xr, "yaxis": yr})
-    for n in ("3", "4"):
-        layout[f"xaxis{n}"]["title"] = {"text": "time [s]"}
+    for xr, _ in refs[-2:]:
+        layout["xaxis" + xr[1:]]["title"] = {"text": "time [s]"}
     return {"data": data, "layout": layout}
 
 
@@ -231,8 +237,12 @@ def loop_figure(answer: Answer) -> dict:
     """
     data = [{"type": "scatter", "x": _list(answer.history[law]["vr_m_s"]),
              "y": _list(answer.history[law]["force_n"]), "mode": "lines", "name": law,
-             "line": _line(law), "meta": law} for law in answer.laws]
-    layout = _layout(f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz")
+             "line": _line(law), "meta": law} for law in answer.laws
+            if "vr_m_s" in answer.history[law]]
+    title = f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz"
+    if not data:
+        title += " (not available: this model's histories carry no damper velocity)"
+    layout = _layout(title)
     layout["xaxis"]["title"] = {"text": "damper velocity vr [m/s]"}
     layout["yaxis"]["title"] = {"text": "force [N]"}
     return {"data": data, "layout": layout}

@@ -29,7 +29,7 @@ from ..errors import ConfigError, ParameterError, did_you_mean
 
 __all__ = ["MAX_LAWS", "DEFAULT_LAWS", "ParameterControl", "ExploreState", "parameter_controls",
            "selectable_laws", "state_from_query", "DAMPERS", "SENSOR_CHAINS", "ESTIMATORS",
-           "EVALUATIONS", "MODELS"]
+           "EVALUATIONS", "MODELS", "explorable_models"]
 
 #: At most this many laws are compared at once (each against passive).
 MAX_LAWS = 4
@@ -37,7 +37,8 @@ MAX_LAWS = 4
 DEFAULT_LAWS = ("sh", "new-sh", "sh-dv", "new-sh-dv")
 #: The fastest ride the page offers [km/h].
 MAX_SPEED_KMH = 600.0
-#: The vehicle models explore runs (the quarter model; see docs/explore.md).
+#: The built-in vehicle models explore runs (the quarter model; see docs/explore.md); the
+#: models of a ``--model-file`` join them (:func:`explorable_models`).
 MODELS = ("quarter-lateral",)
 #: Damper models, sensor chains, estimators and evaluation modes the page offers.
 DAMPERS = ("ideal", "lag", "bingham", "bouc-wen")
@@ -146,6 +147,22 @@ def _default_values():
     from ..studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
     return ParameterSet().replace(**PAPER_SELECTOR_FREQUENCIES_HZ)
+
+
+def explorable_models() -> tuple[str, ...]:
+    """The models the page offers: :data:`MODELS` and every registered model of a user's
+    file (``raildamp explore --model-file``) whose equations do not depend on the speed.
+
+    Returns
+    -------
+    tuple of str
+        Model names.
+    """
+    from ..models import list_models
+
+    extra = tuple(m.name for m in list_models() if not m.builtin and not m.speed_dependent
+                  and m.name not in MODELS)
+    return MODELS + extra
 
 
 def selectable_laws() -> tuple[str, ...]:
@@ -307,7 +324,7 @@ class ExploreState:
                 raise did_you_mean(key, controls, what="parameter")
             values[key] = controls[key].check(value)
         object.__setattr__(self, "values", values)
-        _choice("model", self.model, MODELS)
+        _choice("model", self.model, explorable_models())
         _choice("damper", self.damper, DAMPERS)
         _choice("sensors", self.sensors, SENSOR_CHAINS)
         _choice("evaluation", self.evaluation, EVALUATIONS)
