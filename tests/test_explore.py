@@ -95,7 +95,7 @@ def test_the_parameter_set_carries_the_sliders_damper_and_sensors():
     ("law=skyhook", UnknownNameError, "unknown law 'skyhook'"),
     ("csky=abc", ConfigError, "csky must be a number, got 'abc'"),
     ("csky=1&csky=2", ConfigError, "given twice"),
-    ("cmin=40000&cmax=30000", ParameterError, "cmin"),
+    ("cmin=13000&cmax=12500", ParameterError, "cmin"),
     ("alpha_thresholds_m_s_1=0.005", ParameterError, "strictly increasing"),
     ("damper_tau_s=0.01", ParameterError, "applies to the lag and bingham"),
     ("noise_scale=2", ParameterError, "typical sensor chain"),
@@ -445,3 +445,22 @@ def test_a_model_file_that_fails_to_load_is_reported_and_the_app_runs(tmp_path):
     client = app.server.test_client()
     layout = client.get("/_dash-layout")
     assert layout.status_code == 200 and b"no such vehicle" in layout.data
+
+
+def test_a_refusal_shows_next_to_the_controls_it_names():
+    from raildamp.explore.app import error_targets
+
+    keys = [c.key for c in parameter_controls()] + ["fmin_hz", "fmax_hz", "amplitude_mm",
+                                                    "controller_period_ms"]
+    for query, named in [("csky=250000", ["csky"]),
+                         ("cmin=13000&cmax=12500", ["cmin", "cmax"]),
+                         ("alpha_thresholds_m_s_1=0.005", ["alpha_thresholds_m_s_0"]),
+                         ("fmin_hz=5&fmax_hz=2", ["fmin_hz", "fmax_hz"]),
+                         ("evaluation=sampled&controller_period_s=0.0015",
+                          ["controller_period_ms"])]:
+        with pytest.raises(ParameterError) as info:
+            state_from_query(query)
+        targets = error_targets(str(info.value), keys)
+        assert set(named) <= set(targets), (query, str(info.value), targets)
+    assert error_targets("alpha[2] [-] must lie in [0.25, 32], got 40", keys) == ["alpha_2"]
+    assert error_targets("nothing named here", keys) == []

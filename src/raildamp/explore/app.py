@@ -28,7 +28,7 @@ from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MAX_SPEED_KMH, S
                     state_from_query)
 
 __all__ = ["create_app", "state_from_controls", "controls_from_state", "disabled_reasons",
-           "Session", "table_rows"]
+           "error_targets", "Session", "table_rows"]
 
 #: Defaults shown by controls whose state field is None (the damper's and chain's own).
 _TAU_DEFAULT_S = 0.02
@@ -235,6 +235,42 @@ def disabled_reasons(*, laws, damper: str, sensors: str, evaluation: str) -> dic
     return out
 
 
+def error_targets(message: str, keys) -> list[str]:
+    """The controls a refusal names, so that its reason shows next to each of them.
+
+    Parameters
+    ----------
+    message : str
+        The error's text (it names the field: ``csky [N·s/m] must lie in ...``,
+        ``alpha_thresholds_m_s must be strictly increasing``, ``fmin_hz (5) must be below
+        fmax_hz (2)``).
+    keys : iterable of str
+        The page's control keys.
+
+    Returns
+    -------
+    list of str
+        The keys named, in the message's order (a tuple field's element when its index is
+        given, ``alpha[2]``, else its first element).
+    """
+    import re
+
+    keys = list(keys)
+    fields = {c.field: c for c in parameter_controls()}
+    found: list[tuple[int, str]] = []
+    for name in set(fields) | {k for k in keys if k not in
+                               {c.key for c in parameter_controls()}} | set(_CONTROL_OF_FIELD):
+        for m in re.finditer(rf"(?<![\w\[]){re.escape(name)}(?:\[(\d+)\])?(?![\w])", message):
+            if name in fields:
+                c = fields[name]
+                key = c.key if c.index is None else f"{name}_{m.group(1) or 0}"
+            else:
+                key = _CONTROL_OF_FIELD.get(name, name)
+            if key in keys and key not in (k for _, k in found):
+                found.append((m.start(), key))
+    return [k for _, k in sorted(found)]
+
+
 def table_rows(answer: Answer, previous: list[dict] | None) -> list[dict]:
     """The table's rows: the figures of each law, and their change against ``previous``.
 
@@ -266,6 +302,10 @@ def table_rows(answer: Answer, previous: list[dict] | None) -> list[dict]:
 _BOX = {"border": "1px solid #ddd", "borderRadius": "6px", "padding": "8px 10px",
         "marginBottom": "10px", "background": "#fafafa"}
 _WHY = {"fontSize": "11px", "color": "#a05a00", "minHeight": "0px"}
+_ERR = {"fontSize": "11px", "color": "#b00020", "fontWeight": "bold"}
+#: State fields whose control shows them in other units (the page's key for each).
+_CONTROL_OF_FIELD = {"amplitude_m": "amplitude_mm", "dt_s": "dt_ms",
+                     "controller_period_s": "controller_period_ms", "laws": "law-0"}
 
 
 def _group(title: str, *children):
@@ -279,7 +319,8 @@ def _labelled(label: str, control, key: str, title: str = ""):
     from dash import html
 
     return html.Div([html.Label(label, title=title, style={"fontSize": "12px"}), control,
-                     html.Div(id={"type": "why", "key": key}, style=_WHY)],
+                     html.Div(id={"type": "why", "key": key}, style=_WHY),
+                     html.Div(id={"type": "err", "key": key}, style=_ERR, role="alert")],
                     style={"marginBottom": "6px"})
 
 
@@ -609,29 +650,37 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print,
                                          "sensor_seed", "controller_period_ms")])
 
     @app.callback(Output("answer-token", "data"), Output("query", "data"),
-                  Output("error", "children"),
-                  control_inputs, State("client", "data"), State("url-done", "data"))
+                  Output("error", "children"), Output({"type": "err", "key": ALL}, "children"),
+                  control_inputs, State("client", "data"), State("url-done", "data"),
+                  State({"type": "err", "key": ALL}, "id"))
     def update(*args):
-        client, url_done = args[-2], args[-1]
+        client, url_done, err_ids = args[-3], args[-2], args[-1]
+        err_keys = [i["key"] for i in err_ids]
+        clear = [""] * len(err_keys)
         if not url_done:  # the controls are not yet those of the link
             raise PreventUpdate
         url_error = url_done.get("error") if isinstance(url_done, dict) else None
         try:
-            state = state_from_controls(**kwargs_of(args[:-2]))
+            state = state_from_controls(**kwargs_of(args[:-3]))
         except (RaildampError, ValueError, TypeError) as exc:
-            return no_update, no_update, f"not run: {exc}"
+            named = set(error_targets(str(exc), err_keys))
+            return (no_update, no_update, f"not run: {exc}",
+                    [str(exc) if k in named else "" for k in err_keys])
         ticket = engine.ticket(client)
         try:
             answer = engine.compute(client, ticket, state)
         except Superseded:
             raise PreventUpdate from None
         except RaildampError as exc:
-            return no_update, no_update, f"the engine refused this setting: {exc}"
+            named = set(error_targets(str(exc), err_keys))
+            return (no_update, no_update, f"the engine refused this setting: {exc}",
+                    [str(exc) if k in named else "" for k in err_keys])
         s = session(client)
         with s.lock:
             s.previous = s.answer.table if s.answer is not None else None
             s.answer = answer
-        return {"ticket": ticket, "seconds": answer.elapsed_s}, state.to_query(), url_error
+        return ({"ticket": ticket, "seconds": answer.elapsed_s}, state.to_query(), url_error,
+                clear)
 
     app.clientside_callback(
         """function (query) {
