@@ -464,3 +464,45 @@ def test_a_refusal_shows_next_to_the_controls_it_names():
         assert set(named) <= set(targets), (query, str(info.value), targets)
     assert error_targets("alpha[2] [-] must lie in [0.25, 32], got 40", keys) == ["alpha_2"]
     assert error_targets("nothing named here", keys) == []
+
+
+# -- tune from here ------------------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_tune_from_here_streams_its_lines_and_its_best_set_is_what_it_says():
+    from raildamp.explore.export import tune_argv
+    from raildamp.explore.tune import TuneJob
+
+    state = ExploreState(laws=("new-sh",), **QUICK)
+    with pytest.raises(ParameterError, match="tune one of the chosen laws"):
+        tune_argv(state, law="sh")
+    job = TuneJob(state, law="new-sh", budget=16)
+    try:
+        assert job.wait(300) == 0
+        lines = job.tail(50)
+        assert any(l.startswith("tune new-sh on mean-transmissibility") for l in lines)
+        best = [l for l in lines if l.startswith("objective_best")]
+        assert len(best) == 1
+        reported = float(best[0].split("=")[1].split()[0])
+        values = job.tuned_values()
+        assert values["alpha_1"] != 3.0
+        tuned = eng.compute(state.replace(values=values))
+        shown = {r["law"]: r for r in tuned.table}["new-sh"]["mean_transmissibility"]
+        assert shown == pytest.approx(reported, rel=1e-5)   # printed to 6 digits
+    finally:
+        job.close()
+
+
+@pytest.mark.slow
+def test_a_tuning_can_be_stopped():
+    from raildamp.explore.tune import TuneJob
+
+    job = TuneJob(ExploreState(laws=("new-sh",), **QUICK), law="new-sh", budget=100000)
+    try:
+        job.stop()
+        assert job.wait(120) not in (None, 0)
+        assert job.stopped and not job.running
+        with pytest.raises(ParameterError, match="not finished successfully"):
+            job.tuned_values()
+    finally:
+        job.close()

@@ -201,6 +201,18 @@ def test_explore_end_to_end(server, browser, tmp_path):
         for key, *_ in TABLE_METRICS:
             assert abs(row[key] - shown[key]) <= 1e-9 * abs(shown[key]), (row["law"], key)
 
+    # tune from here: the run's lines stream into the page, its best set moves the sliders
+    page.click("#tune-box summary")
+    page.fill("#tune-budget", "10")
+    page.press("#tune-budget", "Enter")
+    page.click("#tune-start")
+    page.wait_for_function("() => document.getElementById('tune-log').innerText"
+                           ".includes('finished (exit code 0)')", timeout=ANSWER_TIMEOUT_MS)
+    log = page.inner_text("#tune-log")
+    assert "$ raildamp tune --law sh " in log and "objective_best" in log
+    page.click("#tune-apply")
+    tuned = _answer(page, after=later["ticket"])
+    assert "csky=40000.0" not in tuned["query"]
     page.close()
     assert errors == [] and other_errors == []
 

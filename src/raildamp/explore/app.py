@@ -52,11 +52,14 @@ class Session:
         The table of the setting before it (for the change column).
     ride : dict or None
         The last ride-comfort answer.
+    tune : TuneJob or None
+        The page's "tune from here" run.
     """
 
     answer: Answer | None = None
     previous: list[dict] | None = None
     ride: dict | None = None
+    tune: Any = None
     lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
 
@@ -335,6 +338,7 @@ def _layout(initial: ExploreState, *, model_error: str | None = None):
     from dash import dcc, html
 
     from ..excitation.spectra import list_spectra
+    from .export import TUNE_OBJECTIVES
 
     c = controls_from_state(initial)
     laws = selectable_laws()
@@ -441,6 +445,31 @@ def _layout(initial: ExploreState, *, model_error: str | None = None):
                   html.Span(id="pin-label", style={"fontSize": "12px", "marginLeft": "8px"})],
                  style={"marginBottom": "6px"}),
         html.Div(id="table"),
+        html.Details([
+            html.Summary("tune from here", style={"fontWeight": "bold"}),
+            html.Div([
+                html.Span("law "),
+                dcc.Dropdown(id="tune-law", options=[], value=None, clearable=False,
+                             style={"width": "160px", "display": "inline-block",
+                                    "verticalAlign": "middle"}),
+                html.Span(" objective "),
+                dcc.Dropdown(id="tune-objective", options=list(TUNE_OBJECTIVES),
+                             value=TUNE_OBJECTIVES[0], clearable=False,
+                             style={"width": "220px", "display": "inline-block",
+                                    "verticalAlign": "middle"}),
+                html.Span(" budget "),
+                dcc.Input(id="tune-budget", type="number", value=60, min=1, max=100000, step=1,
+                          style={"width": "80px"}),
+                html.Button("start", id="tune-start", n_clicks=0,
+                            title="raildamp tune from the current setting"),
+                html.Button("stop", id="tune-stop", n_clicks=0),
+                html.Button("apply the tuned values", id="tune-apply", n_clicks=0,
+                            title="move the sliders to the best set found"),
+            ]),
+            html.Pre(id="tune-log", style={"background": "#f0f0f0", "padding": "6px",
+                                           "maxHeight": "220px", "overflowY": "auto",
+                                           "fontSize": "11px", "whiteSpace": "pre-wrap"}),
+        ], id="tune-box", style=_BOX),
         html.Div([html.Div(id="export-area"),
                   html.Button("download raildamp-explore.toml", id="download-toml-button",
                               n_clicks=0),
@@ -807,6 +836,67 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print,
                   State("export-toml-text", "data"), prevent_initial_call=True)
     def download(_n, text):
         return {"content": text, "filename": "raildamp-explore.toml"}
+
+    @app.callback(Output("tune-law", "options"), Output("tune-law", "value"),
+                  [Input(f"law-{i}", "value") for i in range(MAX_LAWS)],
+                  State("tune-law", "value"))
+    def tune_laws(*args):
+        chosen = [l for l in args[:MAX_LAWS] if l]
+        current = args[-1]
+        return chosen, current if current in chosen else (chosen[0] if chosen else None)
+
+    @app.callback(Output("tune-log", "children", allow_duplicate=True),
+                  Input("tune-start", "n_clicks"), Input("tune-stop", "n_clicks"),
+                  State("tune-law", "value"), State("tune-objective", "value"),
+                  State("tune-budget", "value"), State("client", "data"),
+                  prevent_initial_call=True)
+    def tune_start(_start, _stop, law, objective, budget, client):
+        from .tune import TuneJob
+
+        s = session(client)
+        if ctx.triggered_id == "tune-stop":
+            if s.tune is not None:
+                s.tune.stop()
+            return "stopping …"
+        if s.answer is None:
+            raise PreventUpdate
+        if s.tune is not None and s.tune.running:
+            return "a tuning runs already (stop it first)\n" + "\n".join(s.tune.tail())
+        try:
+            job = TuneJob(s.answer.state, law=law, objective=objective,
+                          budget=_whole("budget", budget if budget is not None else 0),
+                          model_file=model_file)
+        except (RaildampError, ValueError) as exc:
+            return f"not started: {exc}"
+        if s.tune is not None:
+            s.tune.close()
+        s.tune = job
+        return "started: " + " ".join(job.command[:4]) + " …"
+
+    @app.callback(Output("tune-log", "children"), Input("tick", "n_intervals"),
+                  State("client", "data"), prevent_initial_call=True)
+    def tune_log(_n, client):
+        job = session(client).tune
+        if job is None:
+            raise PreventUpdate
+        head = "$ " + " ".join(job.command) + "\n"
+        state = ("running …" if job.running else "stopped" if job.stopped
+                 else f"finished (exit code {job.returncode})")
+        return head + "\n".join(job.tail()) + "\n" + state
+
+    @app.callback(Output({"type": "param", "key": ALL}, "value", allow_duplicate=True),
+                  Output("error", "children", allow_duplicate=True),
+                  Input("tune-apply", "n_clicks"), State("client", "data"),
+                  prevent_initial_call=True)
+    def tune_apply(_n, client):
+        job = session(client).tune
+        if job is None or job.running:
+            return [no_update] * len(keys), "no finished tuning to apply"
+        try:
+            values = job.tuned_values()
+        except RaildampError as exc:
+            return [no_update] * len(keys), f"tuned values not applied: {exc}"
+        return [values[k] for k in keys], ""
 
     @app.callback([Output(f"graph-{n}", "config") for n in _FIGURES],
                   Input("image-format", "value"))

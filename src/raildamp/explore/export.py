@@ -17,8 +17,8 @@ import tempfile
 from .engine import REFERENCE_LAW
 from .state import ExploreState
 
-__all__ = ["PARAMS_FILE", "OUT_FILE", "RIDE_OUT_FILE", "parameter_toml", "sweep_argv",
-           "sweep_command", "ride_argv", "ride_command"]
+__all__ = ["PARAMS_FILE", "OUT_FILE", "RIDE_OUT_FILE", "TUNE_OBJECTIVES", "parameter_toml",
+           "sweep_argv", "sweep_command", "ride_argv", "ride_command", "tune_argv"]
 
 #: The names the exported command uses for the parameter file and its output.
 PARAMS_FILE = "raildamp-explore.toml"
@@ -171,3 +171,69 @@ def ride_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
     """
     return shlex.join(ride_argv(state, params_path=params_path, out_path=out_path,
                                 model_file=model_file))
+
+
+#: The objectives "Tune from here" offers (those of the page's stepped-sine band).
+TUNE_OBJECTIVES = ("mean-transmissibility", "max-transmissibility", "rms-acceleration")
+
+
+def tune_argv(state: ExploreState, *, law: str, objective: str = "mean-transmissibility",
+              budget: int = 60, params_path: str = PARAMS_FILE, out_dir: str = "tuned",
+              model_file: str | None = None) -> list[str]:
+    """The ``raildamp tune`` arguments that start a tuning of ``law`` from the page's
+    setting (its parameter file, band and simulation settings).
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting.
+    law : str
+        One of the state's laws.
+    objective : str
+        One of :data:`TUNE_OBJECTIVES`.
+    budget : int
+        Evaluations after the default one (1 to 100000).
+    params_path : str
+        Where the TOML of :func:`parameter_toml` is saved.
+    out_dir : str
+        The tuning's output folder.
+    model_file : str, optional
+        The ``--model-file`` the server was started with.
+
+    Returns
+    -------
+    list of str
+        ``["raildamp", "tune", ...]``.
+
+    Raises
+    ------
+    ParameterError
+        A law the state does not compare, an unknown objective or a budget out of range.
+    """
+    from ..errors import ParameterError
+
+    if law not in state.laws:
+        raise ParameterError(f"tune one of the chosen laws ({', '.join(state.laws)}), "
+                             f"not {law!r}")
+    if objective not in TUNE_OBJECTIVES:
+        raise ParameterError(f"objective must be one of {', '.join(TUNE_OBJECTIVES)}, got "
+                             f"{objective!r}")
+    if isinstance(budget, bool) or not isinstance(budget, int) or not 1 <= budget <= 100000:
+        raise ParameterError(f"budget must be a whole number in [1, 100000], got {budget!r}")
+    from ..studies.tune import build_search_space
+
+    argv = ["raildamp", "tune", "--law", law, "--objective", objective, "--budget", str(budget)]
+    if build_search_space(law, state.parameters()).dimension < 2:
+        argv += ["--optimizer", "de"]  # CMA-ES needs two variables at least (SH: csky only)
+    argv += ["--params", params_path, "--fmin", repr(float(state.fmin_hz)),
+            "--fmax", repr(float(state.fmax_hz)), "--count", str(state.count)]
+    if state.log:
+        argv.append("--log")
+    argv += ["--amplitude", repr(float(state.amplitude_m)),
+             "--duration", repr(float(state.duration_s)), "--dt", repr(float(state.dt_s)),
+             "--evaluation", state.evaluation]
+    if state.controller_period_s is not None:
+        argv += ["--controller-period", repr(float(state.controller_period_s))]
+    argv += _model_options(state, model_file)
+    argv += ["--out", out_dir, "--no-plot"]
+    return argv
