@@ -412,9 +412,6 @@ def test_a_model_file_joins_the_choice_and_its_command_names_the_file(tmp_path, 
     from raildamp.explore.app import create_app
     from raildamp.explore.state import explorable_models
 
-    import raildamp.models.base as models
-
-    monkeypatch.setattr(models, "_MODELS", dict(models._MODELS))  # registered for this test
     path = str(Path(__file__).resolve().parents[1] / "examples" / "custom_model.py")
     app = create_app(warm_up=False, model_file=path, say=lambda text: None)
     assert app._raildamp["model_error"] is None
