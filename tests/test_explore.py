@@ -232,11 +232,18 @@ def test_a_superseded_call_never_returns_its_result():
         engine.compute("page", old, ExploreState())
     assert len(calls) == 1
     # another page's change does not supersede this page's call
-    engine = eng.Engine(runner=lambda state, progress: (progress(1, 1), "fresh")[1])
+    seen = []
+
+    def fresh(state, *, progress):
+        progress(1, 1)
+        seen.append(engine.progress["a"])
+        return "fresh"
+
+    engine = eng.Engine(runner=fresh)
     mine = engine.ticket("a")
     engine.ticket("b")
     assert engine.compute("a", mine, ExploreState()) == "fresh"
-    assert engine.progress["a"] == ("sweep", 1, 1)
+    assert seen == [("sweep", 1, 1)] and engine.progress == {}  # none left once done
     del new
 
 

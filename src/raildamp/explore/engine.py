@@ -400,7 +400,7 @@ class Engine:
         self._guard = threading.Lock()
         self._latest: dict[str, int] = {}
         self._count = 0
-        #: Per page: (job, done, total) of its last call.
+        #: Per page: (job, done, total) of the call that runs now.
         self.progress: dict[str, tuple[str, int, int]] = {}
 
     def ticket(self, client: str) -> int:
@@ -499,7 +499,10 @@ class Engine:
             if not self.is_latest(client, ticket):
                 raise Superseded("a newer change arrived")
 
-        result = self.call(client, ticket, function, *args, progress=progress)
+        try:
+            result = self.call(client, ticket, function, *args, progress=progress)
+        finally:  # done, stopped or superseded: no progress left to show
+            self.progress.pop(client, None)
         if not self.is_latest(client, ticket):
             raise Superseded("a newer change arrived")
         return result

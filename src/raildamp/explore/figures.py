@@ -61,8 +61,9 @@ def _list(values) -> list:
 
 def _layout(title: str, *, height: int = 360, **extra) -> dict:
     layout = {"title": {"text": title, "x": 0.02}, "height": height,
-              "margin": {"l": 60, "r": 20, "t": 50, "b": 50},
-              "legend": {"orientation": "h", "y": -0.2}, "uirevision": "keep",
+              "margin": {"l": 60, "r": 20, "t": 50, "b": 90},
+              "legend": {"orientation": "h", "y": -0.22, "yanchor": "top"},
+              "uirevision": "keep",
               "paper_bgcolor": "white", "plot_bgcolor": "white", "hovermode": "closest",
               "xaxis": dict(_AXIS), "yaxis": dict(_AXIS)}
     layout.update(extra)
