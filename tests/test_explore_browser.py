@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser import chromium
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -35,15 +36,6 @@ ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT_S = 300
 ANSWER_TIMEOUT_MS = 120_000
 CSKY = '[id=\'{"key":"csky","type":"param"}\'] [role=slider]'
-
-
-def _chromium() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("chromium is not installed; CI must install it (.ci/run)")
-        pytest.skip("chromium is not installed (apt-get install chromium)")
-    return path
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +71,7 @@ def server():
 def browser():
     from playwright.sync_api import sync_playwright
 
-    path = _chromium()
+    path = chromium()
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=path, headless=True,
                               args=["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"])

@@ -7,9 +7,7 @@ under CI (``CI=true``), where a missing browser is a failure.
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -19,6 +17,7 @@ import pytest
 from raildamp.studies.claims import CLAIMS
 from raildamp.studies.report import FIGURES, write_report
 from raildamp.studies.reproduce import DEFAULT_VARIANTS, StudySettings, run_reproduction
+from browser import chromium
 
 pytestmark = pytest.mark.browser
 
@@ -45,15 +44,6 @@ window.addEventListener("load", function () {
 </script>"""
 
 
-def _chromium() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        if os.environ.get("CI") == "true":
-            pytest.fail("chromium is not installed; CI must install it (.ci/run)")
-        pytest.skip("chromium is not installed (apt-get install chromium)")
-    return path
-
-
 def _open(browser: str, report: Path, table_id: str, scratch: Path) -> dict[str, str]:
     """Load ``report`` (with the probe) in headless chromium; the probe's counts."""
     html = report.read_text("utf-8")
@@ -74,7 +64,7 @@ def _open(browser: str, report: Path, table_id: str, scratch: Path) -> dict[str,
 
 
 def test_report_opens_in_headless_chromium(tmp_path):
-    browser = _chromium()
+    browser = chromium()
     settings = StudySettings(mode="custom", frequency_hz=TINY_GRID, duration=10.0,
                              variants=(DEFAULT_VARIANTS[0], DEFAULT_VARIANTS[3]),
                              history_window_s=0.2)
@@ -94,7 +84,7 @@ def test_robustness_report_opens_in_headless_chromium(tmp_path):
     from raildamp.studies.robustness_report import FIGURES as ROBUSTNESS_FIGURES
     from raildamp.studies.robustness_report import write_robustness_report
 
-    browser = _chromium()
+    browser = chromium()
     chains = standard_chains(["ideal", "lag-5ms", "lag-20ms"], ["perfect"])
     study = run_robustness(RobustnessSettings(
         mode="custom", chains=chains, frequency_hz=(1.5, 6.6, 14.6), duration=4.0,

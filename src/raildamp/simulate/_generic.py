@@ -8,14 +8,19 @@ column.
 
 The RK4 state of a scenario is ``x = (q, q̇, z)`` with ``z = (z_damper, z_sensor, E)``:
 the model's coordinates and rates, each damper's own states, the sensor chain's
-continuous states and the energy each damper dissipated (``Ė_j = F_j·vr_j``). The three
-parts are separate arrays (a slice of an array costs a reference count in compiled code,
-at every stage), and a damper or sensor chain addresses its states in ``z`` by offset. Outside the integrator the kernel
+continuous states and the energy each damper dissipated (``Ė_j = F_j·vr_j``); a damper
+or sensor chain addresses its states in ``z`` by offset. Outside the integrator the kernel
 keeps only a sampled controller's memory: the accelerations ``q̈`` held from the end of the
 previous step (what ``a_body`` is, as in the paper's reading of the selector), the
 coefficients held by ``sampled`` evaluation, and the sensor chain's sampled memory.
 
-A step, as the hand-scheduled quarter-vehicle kernel (``_kernel``) does it:
+Scenarios run in blocks of ``LANES`` in lock-step (the lanes): every vector is a row of
+one block buffer, row ``r`` of lane ``l`` at ``w[r·LANES + l]`` (:func:`buffer_rows`), and
+each piece of a step is a loop over the lanes, so that the pieces written as straight-line
+code (a model's lane forms, a block's one built-in law, a stateless damper, the RK4
+updates) vectorise across the scenarios, while the others run lane by lane on views of
+the lane (docs/architecture.md). A step, as the hand-scheduled quarter-vehicle kernel
+(``_kernel``) does it:
 
 1. at a controller sample (every step under ``stage`` evaluation, every controller
    period under ``sampled``): the sensor chain's ``sample``; under ``sampled`` the laws'
@@ -490,6 +495,19 @@ def _stage_deriv_template(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, p
 
 
 @jit(forceinline=True, _nrt=False)
+def _same_rows(rows, b, nl):
+    """True when rows ``b + 1 … b + nl − 1`` equal row ``b`` (NaN equal to NaN: an unused
+    slot)."""
+    for l in range(1, nl):
+        for i in range(rows.shape[1]):
+            x = rows[b + l, i]
+            y = rows[b, i]
+            if x != y and not (x != x and y != y):
+                return False
+    return True
+
+
+@jit(forceinline=True, _nrt=False)
 def _copy_rows(w, nl, source, target, n):
     """Rows ``source:source + n`` of lanes ``0:nl`` into rows ``target:target + n``."""
     for i in range(n):
@@ -619,20 +637,8 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
         pat = True
         # one built-in law and one parameter row for the whole block: the laws run across
         # its lanes at once (NaN equals NaN here: an unused slot)
-        uniform = True
-        for l in range(1, nl):
-            for i in range(pl_all.shape[1]):
-                x = pl_all[b + l, i]
-                y = pl_all[b, i]
-                if x != y and not (x != x and y != y):
-                    uniform = False
-        uniform_pd = True
-        for l in range(1, nl):
-            for i in range(pd_all.shape[1]):
-                x = pd_all[b + l, i]
-                y = pd_all[b, i]
-                if x != y and not (x != x and y != y):
-                    uniform_pd = False
+        uniform = _same_rows(pl_all, b, nl)
+        uniform_pd = _same_rows(pd_all, b, nl)
         for l in range(nl):
             r = b + l
             for i in range(n_pm):
