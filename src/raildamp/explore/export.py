@@ -74,21 +74,30 @@ def sweep_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
     list of str
         ``["raildamp", "sweep", ...]``.
     """
-    argv = ["raildamp", "sweep", "--params", params_path]
-    for law in (REFERENCE_LAW, *state.laws):
-        argv += ["--law", law]
+    argv = _head("sweep", state, params_path)
     argv += ["--fmin", repr(float(state.fmin_hz)), "--fmax", repr(float(state.fmax_hz)),
              "--count", str(state.count)]
     if state.log:
         argv.append("--log")
     argv += ["--amplitude", repr(float(state.amplitude_m)),
-             "--duration", repr(float(state.duration_s)), "--dt", repr(float(state.dt_s)),
-             "--evaluation", state.evaluation]
+             "--duration", repr(float(state.duration_s))]
+    return argv + _tail(state, model_file, out_path)
+
+
+def _head(command: str, state: ExploreState, params_path: str) -> list[str]:
+    """``raildamp <command> --params … --law …`` (passive, then the page's laws)."""
+    argv = ["raildamp", command, "--params", params_path]
+    for law in (REFERENCE_LAW, *state.laws):
+        argv += ["--law", law]
+    return argv
+
+
+def _tail(state: ExploreState, model_file: str | None, out_path: str) -> list[str]:
+    """The step, the evaluation, the model and the output, as both commands take them."""
+    argv = ["--dt", repr(float(state.dt_s)), "--evaluation", state.evaluation]
     if state.controller_period_s is not None:
         argv += ["--controller-period", repr(float(state.controller_period_s))]
-    argv += _model_options(state, model_file)
-    argv += ["--out", out_path]
-    return argv
+    return argv + _model_options(state, model_file) + ["--out", out_path]
 
 
 def sweep_command(state: ExploreState, *, params_path: str = PARAMS_FILE,
@@ -135,18 +144,11 @@ def ride_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
     list of str
         ``["raildamp", "ride", ...]``.
     """
-    argv = ["raildamp", "ride", "--params", params_path]
-    for law in (REFERENCE_LAW, *state.laws):
-        argv += ["--law", law]
+    argv = _head("ride", state, params_path)
     argv += ["--track", state.track, "--speed-kmh", repr(float(state.speed_kmh)),
              "--seed", str(state.track_seed), "--duration", repr(float(state.ride_duration_s)),
-             "--settle", repr(float(state.settle_s)), "--dt", repr(float(state.dt_s)),
-             "--evaluation", state.evaluation]
-    if state.controller_period_s is not None:
-        argv += ["--controller-period", repr(float(state.controller_period_s))]
-    argv += _model_options(state, model_file)
-    argv += ["--out", out_path]
-    return argv
+             "--settle", repr(float(state.settle_s))]
+    return argv + _tail(state, model_file, out_path)
 
 
 def ride_command(state: ExploreState, *, params_path: str = PARAMS_FILE,

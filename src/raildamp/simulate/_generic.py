@@ -515,6 +515,17 @@ def _copy_rows(w, nl, source, target, n):
             w[(target + i) * LANES + l] = w[(source + i) * LANES + l]
 
 
+def _stage_template(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                    ou, oud, hs, oa, oz):
+    """One RK4 stage on the stage rows: the inputs of rows ``ou``, ``oud`` in, the compiled
+    call, the rates out into rows ``oa`` (``q̈``) and ``oz`` (``ż``)."""
+    _copy_rows(w, nl, ou, R_UE, NIN)
+    _copy_rows(w, nl, oud, R_UDE, NIN)
+    STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem, hs)
+    _copy_rows(w, nl, R_AE, oa, NQ)
+    _copy_rows(w, nl, R_ZE, oz, NZ)
+
+
 def _finish_template(w, l, r, fail, k_done, k0, mem, states, out):
     """Write lane ``l``'s results into row ``r``: its sums, energies, sample count, status
     and failing step (``fail``, 0 if none), and its state to continue from."""
@@ -725,31 +736,17 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
             _copy_rows(w, nl, R_Q, R_SQ, NQ)
             _copy_rows(w, nl, R_QD, R_SQD, NQ)
             _copy_rows(w, nl, R_Z, R_SZ, NZ)
-            _copy_rows(w, nl, R_U0, R_UE, NIN)
-            _copy_rows(w, nl, R_UD0, R_UDE, NIN)
-            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
-                        0.0)
-            _copy_rows(w, nl, R_AE, R_A1, NQ)
-            _copy_rows(w, nl, R_ZE, R_Z1, NZ)
+            _stage(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                   R_U0, R_UD0, 0.0, R_A1, R_Z1)
             STAGE(w, nl, R_QD, R_A1, R_Z1, half, R_VQ)
-            _copy_rows(w, nl, R_UM, R_UE, NIN)
-            _copy_rows(w, nl, R_UDM, R_UDE, NIN)
-            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
-                        half)
-            _copy_rows(w, nl, R_AE, R_A2, NQ)
-            _copy_rows(w, nl, R_ZE, R_Z2, NZ)
+            _stage(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                   R_UM, R_UDM, half, R_A2, R_Z2)
             STAGE(w, nl, R_SQD, R_A2, R_Z2, half, R_V2)
-            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
-                        half)
-            _copy_rows(w, nl, R_AE, R_A3, NQ)
-            _copy_rows(w, nl, R_ZE, R_Z3, NZ)
+            _stage(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                   R_UM, R_UDM, half, R_A3, R_Z3)
             STAGE(w, nl, R_SQD, R_A3, R_Z3, dt, R_V3)
-            _copy_rows(w, nl, R_U, R_UE, NIN)
-            _copy_rows(w, nl, R_UD, R_UDE, NIN)
-            STAGE_DERIV(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
-                        dt)
-            _copy_rows(w, nl, R_AE, R_A4, NQ)
-            _copy_rows(w, nl, R_ZE, R_Z4, NZ)
+            _stage(w, nl, pat, uniform, uniform_pd, b, sampled, pl_all, pd_all, ps_all, mem,
+                   R_U, R_UD, dt, R_A4, R_Z4)
             for i in range(NQ):
                 for l in range(nl):
                     o = i * LANES + l
@@ -865,6 +862,7 @@ FORCES = _placeholder
 FORCES_BLOCK = _placeholder  #: the damper forces of a block's lanes
 STAGE = _placeholder
 STAGE_DERIV = _placeholder  #: the derivatives at a stage (a compiled call)
+_stage = _placeholder  #: one RK4 stage: inputs in, STAGE_DERIV, rates out
 SINE_INPUTS = _placeholder
 FINISH = _placeholder
 ACCUMULATE = _placeholder
@@ -1110,11 +1108,12 @@ def build(model, law, damper, sensors):
         deriv = make(_deriv_template, "deriv", LAWS=laws, LAWS_BLOCK=laws_block,
                      FORCES_BLOCK=forces_block)
         stage_deriv = make(_stage_deriv_template, "stage_deriv", inline=False, DERIV=deriv)
+        stage_eval = make(_stage_template, "stage_eval", STAGE_DERIV=stage_deriv)
         stage = make(_stage_state_template, "stage")
         sine = make(_sine_inputs_template, "sine")
         finish = make(_finish_template, "finish")
         acc = make(_accumulate_template, "acc")
-        kernel = make(_batch_template, "batch", inline=False, STAGE_DERIV=stage_deriv, STAGE=stage,
+        kernel = make(_batch_template, "batch", inline=False, _stage=stage_eval, STAGE=stage,
                       SINE_INPUTS=sine, FINISH=finish, ACCUMULATE=acc)
         _KERNELS[key] = kernel
         return kernel
