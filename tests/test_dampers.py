@@ -143,9 +143,14 @@ def test_damper_never_injects_energy_over_a_cycle(damper, command):
 def test_bingham_in_the_vehicle_never_injects_energy():
     res = rd.simulate(["sh", "dv"], rd.SteppedSine([1.5, 14.6]), damper="bingham",
                       duration=1.0, history_every=1)
-    assert res.history_signals[-1] == "c_n_s_m"
-    c_eff = res.history[..., -1]  # F/vr: F·vr >= 0 <=> c_eff >= 0
+    c_eff = res.history_signal("c_n_s_m")  # F/vr: F·vr >= 0 <=> c_eff >= 0
     assert np.all(c_eff >= 0)
+    force, vr = res.history_signal("force_n"), res.history_signal("vr_m_s")
+    assert np.all(force * vr >= 0)
+    np.testing.assert_allclose(force, c_eff * vr, rtol=1e-9, atol=1e-9)
+    # the lagging fluid delivers another force than the law commands
+    commanded = res.history_signal("c_cmd_n_s_m") * vr
+    assert np.max(np.abs(force - commanded)) > 0.05 * np.max(np.abs(force))
     assert np.all(res.raw[..., K.OUT_ENERGY] > 0)
 
 

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 
 from raildamp.control import list_laws
-from raildamp.errors import ConfigError, ParameterError, UnknownNameError
+from raildamp.errors import ConfigError, DivergenceError, ParameterError, UnknownNameError
 from raildamp.explore import engine as eng
 from raildamp.explore.export import parameter_toml, sweep_argv, sweep_command
 from raildamp.explore.state import (MAX_LAWS, ExploreState, parameter_controls,
                                     selectable_laws, state_from_query)
+from raildamp.models import get_model
 from raildamp.parameters.sets import PARAMETER_UNITS
 from raildamp.studies.selector import PAPER_SELECTOR_FREQUENCIES_HZ
 
@@ -267,7 +268,10 @@ def test_figures_carry_the_answers_numbers_and_the_pinned_curves(answer):
     loop = figures.loop_figure(answer)
     np.testing.assert_array_equal(loop["data"][1]["x"], answer.history["sh"]["vr_m_s"])
     hist = figures.history_figure(answer)
-    assert len(hist["data"]) == 4 * len(answer.laws) + 1
+    # four panels per law, the commanded force beside the delivered one, the track input
+    assert len(hist["data"]) == 5 * len(answer.laws) + 1
+    commanded = next(t for t in hist["data"] if t.get("meta") == "sh commanded")
+    np.testing.assert_array_equal(commanded["y"], answer.history["sh"]["force_cmd_n"])
     json.dumps([fig, rms, loop, hist])  # plain JSON, as dcc.Graph sends it
     assert figures.law_colour("passive") != figures.law_colour("sh")
 
@@ -423,12 +427,17 @@ def test_a_model_file_joins_the_choice_and_its_command_names_the_file(tmp_path, 
     app = create_app(warm_up=False, model_file=path, say=lambda text: None)
     assert app._raildamp["model_error"] is None
     assert "carbody-bogie-wheelset" in explorable_models()
-    assert "full-lateral" not in explorable_models()       # speed-dependent: not yet
     state = ExploreState(laws=("sh",), **QUICK, model="carbody-bogie-wheelset")
     page = eng.compute(state)
-    assert set(page.history["sh"]) == {"time_s", "y1_m", "c_n_s_m"}
-    assert len(figures.history_figure(page)["data"]) == 2 * 2
-    assert figures.loop_figure(page)["data"] == []
+    hist = page.history["sh"]  # the model's reference output and its damper 0, by name
+    assert page.reference_output == get_model(state.model).reference_outputs[0]
+    assert {"time_s", "y_m", "c_n_s_m", "c_cmd_n_s_m", "force_n", "force_cmd_n", "stroke_m",
+            "vr_m_s"} <= set(hist)
+    np.testing.assert_allclose(hist["force_n"], hist["force_cmd_n"], rtol=1e-12, atol=1e-9)
+    metas = [t.get("meta") for t in figures.history_figure(page)["data"]]
+    assert metas.count("sh") == 4 and "sh commanded" in metas
+    assert [t["meta"] for t in figures.loop_figure(page)["data"]] == ["passive", "sh"]
+    assert page.stability == {} and figures.stability_figure(page.stability)["data"] == []
     argv, columns = _run_exported(state, tmp_path, monkeypatch, model_file=path)
     assert argv[argv.index("--model-file") + 1] == path
     for mine, theirs in zip(page.table, eng.law_table(columns, page.laws)):
@@ -510,3 +519,56 @@ def test_a_tuning_can_be_stopped():
             job.tuned_values()
     finally:
         job.close()
+
+
+@pytest.mark.slow
+def test_full_lateral_sweeps_an_alignment_at_speed_and_marks_its_critical_speed(
+        tmp_path, monkeypatch):
+    from raildamp.explore import figures
+    from raildamp.explore.app import band_for
+    from raildamp.studies.stability import stability_sweep
+
+    with pytest.raises(ParameterError, match="wavelengths give 0.463-55.56 Hz"):
+        ExploreState(model="full-lateral")  # the paper's band starts at 0.1 Hz
+    assert band_for("full-lateral", 200.0, 0.1, 20.0, 1.5, keep=None) == (0.463, None, None)
+    assert band_for("quarter-lateral", 200.0, 0.1, 20.0, 1.5, keep=None) == (None,) * 3
+    state = ExploreState(laws=("sh",), model="full-lateral", fmin_hz=0.8, fmax_hz=3.0,
+                         count=3, duration_s=2.0, history_frequency_hz=1.5, speed_kmh=180.0)
+    page = eng.compute(state)
+    assert page.modes["speed_kmh"] == 180.0
+    lin = get_model("full-lateral").linearise(state.parameters(), state.parameters().damper.cmin,
+                                              speed_m_s=50.0)
+    cmin = next(m for m in page.modes["marks"] if m["label"] == "cmin")["modes"]
+    assert [m["frequency_hz"] for m in cmin] == [m.frequency_hz for m in lin.modes()]
+    # damping ratio against speed, and the critical speed that raildamp stability reports
+    passive = next(s for s in page.stability["settings"] if s["damping"] == "passive")
+    ref = stability_sweep(get_model("full-lateral"), state.parameters(),
+                          eng.STABILITY_SPEEDS_KMH, damping="passive")
+    assert passive["critical_speed_kmh"] == ref.critical_speed_kmh
+    assert 250.0 < ref.critical_speed_kmh < 400.0
+    np.testing.assert_array_equal(passive["least_damping_ratio"], ref.least_damping_ratio)
+    fig = figures.stability_figure(page.stability, speed_kmh=state.speed_kmh)
+    mark = next(t for t in fig["data"] if t.get("meta") == "critical-passive")
+    assert mark["x"] == [ref.critical_speed_kmh] and mark["y"] == [0.0]
+    assert f"{ref.critical_speed_kmh:.1f} km/h" in fig["layout"]["title"]["text"]
+    # the ideal damper delivers what is commanded; the exported command (an alignment at
+    # --speed-kmh) reproduces the table
+    hist = page.history["sh"]
+    np.testing.assert_allclose(hist["force_n"], hist["force_cmd_n"], rtol=1e-12, atol=1e-9)
+    argv, columns = _run_exported(state, tmp_path, monkeypatch)
+    assert argv[argv.index("--speed-kmh") + 1] == "180.0"
+    for mine, theirs in zip(page.table, eng.law_table(columns, page.laws)):
+        for key, *_ in eng.TABLE_METRICS:
+            assert theirs[key] == pytest.approx(mine[key], rel=1e-9, abs=0), key
+    with pytest.raises(DivergenceError, match="linearly unstable at 450 km/h"):
+        eng.compute(state.replace(speed_kmh=450.0, fmin_hz=1.25))
+
+
+def test_a_lagging_damper_delivers_another_force_than_commanded():
+    state = ExploreState(laws=("sh",), **QUICK, damper="lag", damper_tau_s=0.02)
+    hist = eng.compute(state).history["sh"]
+    np.testing.assert_allclose(hist["force_cmd_n"], hist["c_cmd_n_s_m"] * hist["vr_m_s"])
+    np.testing.assert_allclose(hist["force_n"], hist["c_n_s_m"] * hist["vr_m_s"], rtol=1e-9,
+                               atol=1e-6)
+    gap = np.max(np.abs(hist["force_n"] - hist["force_cmd_n"]))
+    assert gap > 0.05 * np.max(np.abs(hist["force_n"]))

@@ -3,8 +3,9 @@ Chromium through Playwright (``executable_path``: the system browser, nothing do
 
 Checks that the page loads without console errors, that moving a gain slider changes the
 transmissibility curve's data, that a pinned curve stays, that the URL round-trips the
-state, that the exported command reproduces the page's table within 1e-9, and that Ctrl-C
-stops the server cleanly. Needs Debian's ``chromium`` (``.ci/run`` installs it): skipped
+state, that the exported command reproduces the page's table within 1e-9, that a link to
+the full vehicle draws its damping ratio against speed with the critical speed marked, and
+that Ctrl-C stops the server cleanly. Needs Debian's ``chromium`` (``.ci/run`` installs it): skipped
 when it is missing, except under CI (``CI=true``), where that is a failure. Every wait is on
 the page's state (the answer's ticket and query), with generous timeouts for a loaded
 2-core machine and a first compilation.
@@ -206,7 +207,21 @@ def test_explore_end_to_end(server, browser, tmp_path):
     tuned = _answer(page, after=later["ticket"])
     assert "csky=40000.0" not in tuned["query"]
     page.close()
-    assert errors == [] and other_errors == []
+
+    # a link to the full vehicle: an alignment at its speed, the critical speed marked
+    query = ("law=sh&model=full-lateral&fmin_hz=0.8&fmax_hz=3.0&count=3&duration_s=2.0"
+             "&speed_kmh=180.0")
+    full, full_errors = _open(browser, url.rstrip("/") + "/?" + query)
+    on_full = _answer(full, query_has="model=full-lateral")
+    assert set(on_full["table"]) == {"passive", "sh"}
+    full.wait_for_function("() => { const g = document.querySelector('#graph-stability "
+                           ".js-plotly-plot'); return g && g.data && g.data.some("
+                           "t => t.meta === 'critical-passive'); }", timeout=ANSWER_TIMEOUT_MS)
+    title = full.evaluate("() => document.querySelector('#graph-stability .js-plotly-plot')"
+                          ".layout.title.text")
+    assert "linear critical speed" in title and "passive: " in title
+    full.close()
+    assert errors == [] and other_errors == [] and full_errors == []
 
     # Ctrl-C stops the server cleanly
     proc.send_signal(signal.SIGINT)

@@ -25,9 +25,10 @@ from ..errors import RaildampError
 from .engine import REFERENCE_LAW, TABLE_METRICS, Answer, Engine, Superseded, best_laws
 from .state import (DAMPERS, ESTIMATORS, EVALUATIONS, MAX_LAWS, MAX_SPEED_KMH, SENSOR_CHAINS,
                     ExploreState, explorable_models, parameter_controls, selectable_laws,
-                    state_from_query)
+                    speed_band_hz, state_from_query)
 
 __all__ = ["create_app", "state_from_controls", "controls_from_state", "disabled_reasons",
+           "band_for",
            "error_targets", "Session", "table_rows"]
 
 #: Defaults shown by controls whose state field is None (the damper's and chain's own).
@@ -37,7 +38,7 @@ _SEED_DEFAULT = 0
 _INVERSE_DEFAULT = "continuous"
 _ESTIMATOR_DEFAULT = "integrate"
 _SELECTORS = ("fc_hz", "fcn_hz")
-_FIGURES = ("transmissibility", "rms", "history", "loop", "ride", "modes")
+_FIGURES = ("transmissibility", "rms", "history", "loop", "ride", "modes", "stability")
 
 
 @dataclass
@@ -204,6 +205,43 @@ def controls_from_state(state: ExploreState) -> dict[str, Any]:
         ride_duration_s=state.ride_duration_s, settle_s=state.settle_s)
 
 
+def band_for(model: str, speed_kmh, fmin_hz, fmax_hz, history_frequency_hz, *, keep=None):
+    """The sweep's band and the history frequency, moved inside the frequencies a
+    sinusoidal alignment at ``speed_kmh`` can reach when ``model`` depends on the speed
+    (:func:`~raildamp.explore.state.speed_band_hz`, rounded inwards to 1 mHz).
+
+    Parameters
+    ----------
+    model : str
+        The chosen model.
+    speed_kmh : float
+        The chosen speed [km/h].
+    fmin_hz, fmax_hz, history_frequency_hz : float
+        The current values [Hz].
+    keep : object
+        Returned for a value that stays as it is.
+
+    Returns
+    -------
+    tuple
+        ``(fmin_hz, fmax_hz, history_frequency_hz)``, each a new value or ``keep``.
+    """
+    import math
+
+    from ..models import get_model
+
+    if not get_model(model).speed_dependent:
+        return keep, keep, keep
+    low, high = speed_band_hz(float(speed_kmh))
+    low, high = math.ceil(low * 1000.0) / 1000.0, math.floor(high * 1000.0) / 1000.0
+
+    def inside(value):
+        value = float(value)
+        return keep if low <= value <= high else min(max(value, low), high)
+
+    return inside(fmin_hz), inside(fmax_hz), inside(history_frequency_hz)
+
+
 def disabled_reasons(*, laws, damper: str, sensors: str, evaluation: str) -> dict[str, str]:
     """Why each control that makes no sense for the current choice is disabled.
 
@@ -361,9 +399,8 @@ def _layout(initial: ExploreState, *, model_error: str | None = None):
                                           title=f"range {p.low:g} … {p.high:g} {p.unit}")))
     controls = html.Div([
         _group("model", dcc.Dropdown(id="model", options=[
-            {"label": m, "value": m} for m in explorable_models()] + [
-            {"label": "full-lateral (not in explore yet)", "value": "full-lateral",
-             "disabled": True}], value=c["model"], clearable=False),
+            {"label": m, "value": m} for m in explorable_models()], value=c["model"],
+            clearable=False),
                html.Div(model_error or "", id="model-error", role="alert",
                         style={"color": "#b00020", "fontSize": "12px"})),
         _group(f"laws (up to {MAX_LAWS}, each against passive)", *law_boxes),
@@ -659,6 +696,19 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print,
         return (*c["laws"], [c["values"][k] for k in keys], *[c[i] for i in scalar_ids],
                 {"error": error})
 
+    # a model that depends on the speed sweeps an alignment: its band follows the speed
+    @app.callback(Output("fmin_hz", "value", allow_duplicate=True),
+                  Output("fmax_hz", "value", allow_duplicate=True),
+                  Output("history_frequency_hz", "value", allow_duplicate=True),
+                  Input("model", "value"), Input("speed_kmh", "value"),
+                  State("fmin_hz", "value"), State("fmax_hz", "value"),
+                  State("history_frequency_hz", "value"), prevent_initial_call=True)
+    def band_at_speed(model, speed, fmin, fmax, f_history):
+        try:
+            return band_for(model, speed, fmin, fmax, f_history, keep=no_update)
+        except (RaildampError, TypeError, ValueError):
+            return no_update, no_update, no_update  # the update reports a bad speed
+
     @app.callback(
         [Output({"type": "param", "key": ALL}, "disabled"),
          Output({"type": "why", "key": ALL}, "children")]
@@ -747,12 +797,15 @@ def create_app(*, engine: Engine | None = None, warm_up: bool = True, say=print,
         return figures.rms_figure(last_answer(client)[0], pinned=pinned)
 
     @app.callback(Output("graph-history", "figure"), Output("graph-loop", "figure"),
-                  Output("graph-modes", "figure"), Input("answer-token", "data"),
-                  State("client", "data"), prevent_initial_call=True)
+                  Output("graph-modes", "figure"), Output("graph-stability", "figure"),
+                  Input("answer-token", "data"), State("client", "data"),
+                  prevent_initial_call=True)
     def draw_time(_token, client):
         answer = last_answer(client)[0]
+        speed = answer.state.speed_kmh if answer.stability else None
         return (figures.history_figure(answer), figures.loop_figure(answer),
-                figures.modes_figure(answer.modes))
+                figures.modes_figure(answer.modes),
+                figures.stability_figure(answer.stability, speed_kmh=speed))
 
     @app.callback(Output("graph-ride", "figure"), Output("ride-done", "data"),
                   Output("ride-error", "children"),

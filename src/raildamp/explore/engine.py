@@ -20,11 +20,11 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import RaildampError
-from .state import ExploreState, selectable_laws
+from .state import MAX_SPEED_KMH, ExploreState, selectable_laws
 
 __all__ = ["REFERENCE_LAW", "TABLE_METRICS", "RIDE_METRICS", "Answer", "Superseded", "Engine",
-           "compute", "ride_comfort", "linear_modes", "law_table", "best_laws",
-           "recompute_selector", "warm_up", "HISTORY_PERIODS"]
+           "compute", "ride_comfort", "linear_modes", "stability_curve", "STABILITY_SPEEDS_KMH",
+           "law_table", "best_laws", "recompute_selector", "warm_up", "HISTORY_PERIODS"]
 
 #: Every view compares against this law.
 REFERENCE_LAW = "passive"
@@ -66,14 +66,23 @@ class Answer:
         The sweep's columns (as ``raildamp sweep`` writes them), one row per law and
         frequency.
     history : dict of str to dict
-        Per law: ``time_s``, ``y1_m``, ``yw_m``, ``stroke_m``, ``vr_m_s``, ``force_n``
-        over the last :data:`HISTORY_PERIODS` periods at ``state.history_frequency_hz``.
+        Per law, over the last :data:`HISTORY_PERIODS` periods at
+        ``state.history_frequency_hz``: ``time_s``, ``y_m`` (the model's reference output,
+        :attr:`reference_output`), ``yw_m`` (track input 0, when the model records it),
+        and of the reference damper (damper 0) the delivered and commanded coefficients
+        ``c_n_s_m``, ``c_cmd_n_s_m``, the delivered force ``force_n``, the commanded force
+        ``force_cmd_n = c_cmd·vr``, ``stroke_m`` and ``vr_m_s``.
     table : list of dict
         :func:`law_table` of the columns.
     modes : dict
         :func:`linear_modes` of the state.
     elapsed_s : float
         Wall time of the engine calls [s].
+    reference_output : str
+        The model's output shown as ``y_m`` in :attr:`history`.
+    stability : dict
+        :func:`stability_curve` of the state (empty on a model that does not depend on the
+        speed).
     """
 
     state: ExploreState
@@ -84,6 +93,8 @@ class Answer:
     table: list[dict] = field(default_factory=list)
     modes: dict = field(default_factory=dict)
     elapsed_s: float = 0.0
+    reference_output: str = "y1_m"
+    stability: dict = field(default_factory=dict)
 
     def metric(self, law: str, column: str) -> np.ndarray:
         """One column of one law over the band.
@@ -177,9 +188,9 @@ def compute(state: ExploreState, *, progress: Callable[[int, int], None] | None 
     Answer
         The sweep's columns, the histories and the table.
     """
-    from ..excitation import SteppedSine, frequency_grid
+    from ..excitation import frequency_grid
     from ..simulate import simulate
-    from ..studies.sweep import SweepResult
+    from ..studies.sweep import SweepResult, refuse_unstable_speed
 
     t0 = time.perf_counter()
     laws = (REFERENCE_LAW, *state.laws)
@@ -187,8 +198,10 @@ def compute(state: ExploreState, *, progress: Callable[[int, int], None] | None 
     freqs = frequency_grid(state.fmin_hz, state.fmax_hz, state.count, log=state.log)
     total = _CHUNKS + 1
     step = progress or (lambda done, total: None)
+    if state.speed_dependent:  # as raildamp sweep --speed-kmh: refused where a mode grows
+        refuse_unstable_speed(state.model, params, state.speed_kmh)
 
-    result = simulate(list(laws), SteppedSine(freqs, amplitude=state.amplitude_m), params=params,
+    result = simulate(list(laws), _excitation(state, freqs), params=params,
                       chunks=_CHUNKS, progress=lambda done, n: step(done * _CHUNKS // n, total),
                       **_simulation_kwargs(state))
     columns = SweepResult(result=result, params=params, selectors={}).columns()
@@ -196,13 +209,29 @@ def compute(state: ExploreState, *, progress: Callable[[int, int], None] | None 
     step(total, total)
     return Answer(state=state, laws=laws, frequency_hz=np.asarray(freqs), columns=columns,
                   history=history, table=law_table(columns, laws),
-                  modes=linear_modes(state), elapsed_s=time.perf_counter() - t0)
+                  modes=linear_modes(state), elapsed_s=time.perf_counter() - t0,
+                  reference_output=_reference_output(state),
+                  stability=stability_curve(state) if state.speed_dependent else {})
+
+
+def _excitation(state: ExploreState, frequency_hz):
+    """The sweep's input at ``frequency_hz``: the paper's stepped sine under every track
+    input at once, or on a model that depends on the speed a sinusoidal alignment run over
+    at the state's speed (each input delayed by its distance behind the first), as
+    ``raildamp sweep`` without and with ``--speed-kmh``."""
+    from ..excitation import SinusoidalAlignment, SteppedSine
+
+    if state.speed_dependent:
+        return SinusoidalAlignment(speed_kmh=state.speed_kmh, frequency_hz=frequency_hz,
+                                   amplitude=state.amplitude_m)
+    return SteppedSine(frequency_hz, amplitude=state.amplitude_m)
 
 
 def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndarray]]:
-    """The last periods of a run at the history frequency, per law."""
-    from ..excitation import SteppedSine
+    """The last periods of a run at the history frequency, per law: the model's reference
+    output and its reference damper's (damper 0) signals, whatever the model."""
     from ..simulate import simulate
+    from ..simulate.columns import HISTORY_DAMPER_SIGNALS, N_HIST_DAMP
 
     f = state.history_frequency_hz
     window_s = HISTORY_PERIODS / f
@@ -211,27 +240,30 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
     kwargs: dict[str, Any] = {**_simulation_kwargs(state), "duration": duration}
     n_window = max(1, round(window_s / state.dt_s))
     every = max(1, n_window // _HISTORY_POINTS)
-    result = simulate(list(laws), SteppedSine([f], amplitude=state.amplitude_m), params=params,
+    result = simulate(list(laws), _excitation(state, [f]), params=params,
                       history_every=every, **kwargs)
-    from ..models import get_model
-
-    model = get_model(state.model)
-    y, v = model.reference_outputs[0], model.reference_outputs[1]
+    first = 1 + len(result.signals)  # damper 0's signals follow the time and the outputs
+    damper0 = dict(zip(HISTORY_DAMPER_SIGNALS,
+                       result.history_signals[first:first + N_HIST_DAMP]))
+    reference = _reference_output(state)
     out = {}
     for law in laws:
         h = result.history_of(law)
         keep = h["time_s"] >= h["time_s"][-1] - window_s
-        c = h[[n for n in h if n.startswith("c_n_s_m")][0]]
-        views = {"time_s": h["time_s"], "y1_m": h[y], "c_n_s_m": c}
-        if {"y2_m", "v2_m_s"} <= set(h) and {y, v} == {"y1_m", "v1_m_s"}:
-            # the quarter model's damper sits between y1 and y2 (a model file's need not:
-            # its time views show the reference output and the coefficient only)
-            vr = h["v1_m_s"] - h["v2_m_s"]
-            views.update(stroke_m=h["y1_m"] - h["y2_m"], vr_m_s=vr, force_n=c * vr)
+        views = {"time_s": h["time_s"], "y_m": h[reference]}
+        views.update({key: h[name] for key, name in damper0.items()})
+        views["force_cmd_n"] = views["c_cmd_n_s_m"] * views["vr_m_s"]
         if "yw_m" in h:
             views["yw_m"] = h["yw_m"]
         out[law] = {k: np.asarray(x)[keep] for k, x in views.items()}
     return out
+
+
+def _reference_output(state: ExploreState) -> str:
+    """The name of the model's reference output (its carbody lateral displacement)."""
+    from ..models import get_model
+
+    return get_model(state.model).reference_outputs[0]
 
 
 #: The ride view's figures: (key, label) of :class:`~raildamp.studies.ride.RideResult` metrics.
@@ -288,17 +320,20 @@ def linear_modes(state: ExploreState) -> dict:
     dict
         ``{"locus": {"c": [...], "real": [[...] per mode], "imag": [...]},
         "marks": [{"label", "c", "modes": [{"frequency_hz", "damping_ratio", "dominant",
-        "real", "imag"}]}]}`` (real and imaginary parts of the eigenvalues [1/s]).
+        "real", "imag"}]}], "speed_kmh"}`` (real and imaginary parts of the eigenvalues
+        [1/s]; ``speed_kmh``: the speed of the linearisation, None on a model that does not
+        depend on the speed).
     """
     from ..models import get_model
 
     params = state.parameters()
     model = get_model(state.model).for_parameters(params)
     d = params.damper
+    speed = state.speed_kmh / 3.6 if state.speed_dependent else None
 
     def modes_at(c: float) -> list[dict]:
         out = []
-        for m in model.linearise(params, float(c)).modes():
+        for m in model.linearise(params, float(c), speed_m_s=speed).modes():
             omega_n = 2 * np.pi * m.undamped_frequency_hz
             out.append({"frequency_hz": float(m.frequency_hz),
                         "damping_ratio": float(m.damping_ratio), "dominant": m.dominant,
@@ -314,7 +349,45 @@ def linear_modes(state: ExploreState) -> dict:
     marks = [{"label": label, "c": float(c), "modes": modes_at(c)}
              for label, c in (("passive", model.passive_damping(params)), ("cmin", d.cmin),
                               ("cmax", d.cmax))]
-    return {"locus": locus, "marks": marks}
+    return {"locus": locus, "marks": marks, "speed_kmh": state.speed_kmh if speed else None}
+
+
+#: The speeds of the stability view [km/h].
+STABILITY_SPEEDS_KMH = tuple(float(v) for v in np.arange(10.0, MAX_SPEED_KMH + 1.0, 5.0))
+
+
+def stability_curve(state: ExploreState) -> dict:
+    """Damping ratio of the least damped mode against speed, with every damper at ``cmin``,
+    at the passive coefficient and at ``cmax``, and the linear critical speed of each:
+    :func:`~raildamp.studies.stability.stability_sweep`, as ``raildamp stability`` runs it.
+
+    Parameters
+    ----------
+    state : ExploreState
+        The setting (a model that depends on the speed; its parameter set).
+
+    Returns
+    -------
+    dict
+        ``{"speed_kmh": [...], "settings": [{"damping", "coefficient_n_s_m",
+        "least_damping_ratio": [...], "least_mode": [...], "critical_speed_kmh" (None if
+        none in the range), "critical_mode", "critical_frequency_hz"}]}``.
+    """
+    from ..models import get_model
+    from ..studies.stability import DAMPING_SETTINGS, stability_sweep
+
+    params = state.parameters()
+    model = get_model(state.model)
+    settings = []
+    for damping in DAMPING_SETTINGS:
+        r = stability_sweep(model, params, STABILITY_SPEEDS_KMH, damping=damping)
+        settings.append({"damping": damping, "coefficient_n_s_m": r.coefficient_n_s_m,
+                         "least_damping_ratio": r.least_damping_ratio.tolist(),
+                         "least_mode": list(r.least_mode),
+                         "critical_speed_kmh": r.critical_speed_kmh,
+                         "critical_mode": r.critical_mode,
+                         "critical_frequency_hz": r.critical_frequency_hz})
+    return {"speed_kmh": list(STABILITY_SPEEDS_KMH), "settings": settings}
 
 
 def recompute_selector(state: ExploreState, selector: str) -> float:

@@ -81,6 +81,8 @@ def sweep_argv(state: ExploreState, *, params_path: str = PARAMS_FILE,
         argv.append("--log")
     argv += ["--amplitude", repr(float(state.amplitude_m)),
              "--duration", repr(float(state.duration_s))]
+    if state.speed_dependent:  # the page sweeps a sinusoidal alignment at its speed
+        argv += ["--speed-kmh", repr(float(state.speed_kmh))]
     return argv + _tail(state, model_file, out_path)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from .engine import REFERENCE_LAW, RIDE_METRICS, Answer
 
 __all__ = ["pin", "transmissibility_figure", "rms_figure", "history_figure", "loop_figure",
-           "ride_figure", "modes_figure", "RMS_COLUMNS", "law_colour"]
+           "ride_figure", "modes_figure", "stability_figure", "RMS_COLUMNS", "law_colour"]
 
 #: The r.m.s. view's panels: (column, title).
 RMS_COLUMNS = (("rms_displacement_m", "r.m.s. displacement [m]"),
@@ -182,8 +182,10 @@ def rms_figure(answer: Answer, *, pinned: dict | None = None) -> dict:
 
 
 def history_figure(answer: Answer) -> dict:
-    """The time histories at the history frequency: carbody and track displacement,
-    damper velocity, damper force and stroke.
+    """The time histories at the history frequency: the model's reference output with the
+    track input, and of its reference damper the velocity, the delivered force with the
+    commanded one (``c_cmd·vr``, dotted: a damper with dynamics delivers less, later) and
+    the stroke.
 
     Parameters
     ----------
@@ -197,14 +199,13 @@ def history_figure(answer: Answer) -> dict:
     """
     first = answer.history[answer.laws[0]]
     panels: tuple[tuple[str, str], ...] = (
-        ("y1_m", "carbody y1 and track yw [m]"), ("vr_m_s", "damper velocity vr [m/s]"),
-        ("force_n", "damper force c·vr [N]"), ("stroke_m", "stroke y1 − y2 [m]"))
-    if "vr_m_s" not in first:  # a model file's: its reference output and the coefficient
-        panels = (("y1_m", "carbody (reference output) [m]"), ("c_n_s_m", "damper 0: c [N·s/m]"))
+        ("y_m", f"{answer.reference_output} and track yw [m]"),
+        ("vr_m_s", "damper velocity vr [m/s]"),
+        ("force_n", "damper force: delivered, commanded c_cmd·vr (dotted) [N]"),
+        ("stroke_m", "damper stroke [m]"))
     f = answer.state.history_frequency_hz
     layout = _layout(f"Time history at {f:g} Hz (last periods of the run)", height=480)
-    rows = (len(panels) + 1) // 2
-    refs = _panels(layout, rows, 2, [t for _, t in panels], shared_x=True)
+    refs = _panels(layout, 2, 2, [t for _, t in panels], shared_x=True)
     data: list = []
     if "yw_m" in first:
         data.append({"type": "scatter", "x": _list(first["time_s"]), "y": _list(first["yw_m"]),
@@ -218,6 +219,13 @@ def history_figure(answer: Answer) -> dict:
                          "mode": "lines", "name": law, "legendgroup": law,
                          "showlegend": i == 0, "line": _line(law), "meta": law,
                          "xaxis": xr, "yaxis": yr})
+            if signal == "force_n":
+                data.append({"type": "scatter", "x": _list(h["time_s"]),
+                             "y": _list(h["force_cmd_n"]), "mode": "lines",
+                             "name": f"{law} commanded", "legendgroup": law,
+                             "showlegend": False, "meta": f"{law} commanded",
+                             "line": dict(_line(law), dash="dot", width=1.5),
+                             "xaxis": xr, "yaxis": yr})
     for xr, _ in refs[-2:]:
         layout["xaxis" + xr[1:]]["title"] = {"text": "time [s]"}
     return {"data": data, "layout": layout}
@@ -238,12 +246,9 @@ def loop_figure(answer: Answer) -> dict:
     """
     data = [{"type": "scatter", "x": _list(answer.history[law]["vr_m_s"]),
              "y": _list(answer.history[law]["force_n"]), "mode": "lines", "name": law,
-             "line": _line(law), "meta": law} for law in answer.laws
-            if "vr_m_s" in answer.history[law]]
-    title = f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz"
-    if not data:
-        title += " (not available: this model's histories carry no damper velocity)"
-    layout = _layout(title)
+             "line": _line(law), "meta": law} for law in answer.laws]
+    layout = _layout(f"Force–velocity loop at {answer.state.history_frequency_hz:g} Hz "
+                     "(delivered force)")
     layout["xaxis"]["title"] = {"text": "damper velocity vr [m/s]"}
     layout["yaxis"]["title"] = {"text": "force [N]"}
     return {"data": data, "layout": layout}
@@ -308,7 +313,72 @@ def modes_figure(modes: dict) -> dict:
                          text=[f"{m['frequency_hz']:.3g} Hz, ζ {m['damping_ratio']:.3f}"
                                for m in mark["modes"]])
         data.append(trace)
-    layout = _layout("Linear modes: root locus over the damper coefficient")
+    layout = _layout("Linear modes: root locus over the damper coefficient"
+                     + (f" at {modes['speed_kmh']:g} km/h" if modes.get("speed_kmh") else ""))
     layout["xaxis"]["title"] = {"text": "real part [1/s]"}
     layout["yaxis"].update(title={"text": "imaginary part [1/s]"}, type="log")
+    return {"data": data, "layout": layout}
+
+
+_SETTING_DASH = {"cmin": "dot", "passive": "solid", "cmax": "dash"}
+
+
+def stability_figure(stability: dict, *, speed_kmh: float | None = None) -> dict:
+    """Damping ratio of the least damped mode against speed, with the dampers at ``cmin``,
+    passive and ``cmax``, and each setting's linear critical speed marked.
+
+    Parameters
+    ----------
+    stability : dict
+        :func:`~raildamp.explore.engine.stability_curve`'s answer (empty: the model does
+        not depend on the speed).
+    speed_kmh : float, optional
+        The page's speed, drawn as a vertical line.
+
+    Returns
+    -------
+    dict
+        The figure.
+    """
+    if not stability:
+        layout = _layout("Damping ratio against speed (not available: this model's "
+                         "equations do not depend on the speed)", height=300)
+        return {"data": [], "layout": layout}
+    speeds = stability["speed_kmh"]
+    data: list = []
+    notes = []
+    for s in stability["settings"]:
+        label = f"{s['damping']} (c = {s['coefficient_n_s_m']:g} N·s/m)"
+        data.append({"type": "scatter", "x": speeds, "y": _list(s["least_damping_ratio"]),
+                     "mode": "lines", "name": label, "meta": s["damping"],
+                     "customdata": s["least_mode"],
+                     "hovertemplate": "%{x:g} km/h: ζ %{y:.4f} (%{customdata})<extra></extra>",
+                     "line": {"color": "#1f77b4", "width": 2,
+                              "dash": _SETTING_DASH.get(s["damping"], "solid")}})
+        v = s["critical_speed_kmh"]
+        if v is not None:
+            # the three crossings often lie within a few km/h: named in the title and on
+            # hover, not as labels that overlap
+            data.append({"type": "scatter", "x": [v], "y": [0.0], "mode": "markers",
+                         "name": f"critical speed, {s['damping']}", "showlegend": False,
+                         "meta": f"critical-{s['damping']}",
+                         "marker": {"symbol": "x", "size": 11, "color": "#d62728"},
+                         "hovertemplate": f"{s['damping']}: critical speed {v:.1f} km/h "
+                                          f"({s['critical_mode']})<extra></extra>"})
+            notes.append(f"{s['damping']}: {v:.1f} km/h ({s['critical_mode']}, "
+                         f"{s['critical_frequency_hz']:.3g} Hz)")
+        else:
+            notes.append(f"{s['damping']}: none below {max(speeds):g} km/h")
+    layout = _layout("Least damping ratio against speed; linear critical speed: "
+                     + "; ".join(notes), height=380)
+    layout["title"]["font"] = {"size": 13}
+    layout["xaxis"]["title"] = {"text": "speed [km/h]"}
+    layout["yaxis"]["title"] = {"text": "least damping ratio ζ [-]"}
+    shapes = [{"type": "line", "xref": "paper", "x0": 0, "x1": 1, "y0": 0, "y1": 0,
+               "line": {"color": "#d62728", "width": 1}}]
+    if speed_kmh is not None:
+        shapes.append({"type": "line", "yref": "paper", "y0": 0, "y1": 1, "x0": speed_kmh,
+                       "x1": speed_kmh, "line": {"color": "#999999", "width": 1,
+                                                 "dash": "dash"}})
+    layout["shapes"] = shapes
     return {"data": data, "layout": layout}

@@ -29,7 +29,7 @@ from ..errors import ConfigError, ParameterError, did_you_mean
 
 __all__ = ["MAX_LAWS", "DEFAULT_LAWS", "ParameterControl", "ExploreState", "parameter_controls",
            "selectable_laws", "state_from_query", "DAMPERS", "SENSOR_CHAINS", "ESTIMATORS",
-           "EVALUATIONS", "MODELS", "explorable_models"]
+           "EVALUATIONS", "MODELS", "explorable_models", "speed_band_hz"]
 
 #: At most this many laws are compared at once (each against passive).
 MAX_LAWS = 4
@@ -37,9 +37,9 @@ MAX_LAWS = 4
 DEFAULT_LAWS = ("sh", "new-sh", "sh-dv", "new-sh-dv")
 #: The fastest ride the page offers [km/h].
 MAX_SPEED_KMH = 600.0
-#: The built-in vehicle models explore runs (the quarter model; see docs/explore.md); the
-#: models of a ``--model-file`` join them (:func:`explorable_models`).
-MODELS = ("quarter-lateral",)
+#: The built-in vehicle models explore runs (see docs/explore.md); the models of a
+#: ``--model-file`` join them (:func:`explorable_models`).
+MODELS = ("quarter-lateral", "full-lateral")
 #: Damper models, sensor chains, estimators and evaluation modes the page offers.
 DAMPERS = ("ideal", "lag", "bingham", "bouc-wen")
 SENSOR_CHAINS = ("perfect", "typical")
@@ -151,7 +151,7 @@ def _default_values():
 
 def explorable_models() -> tuple[str, ...]:
     """The models the page offers: :data:`MODELS` and every registered model of a user's
-    file (``raildamp explore --model-file``) whose equations do not depend on the speed.
+    file (``raildamp explore --model-file``).
 
     Returns
     -------
@@ -160,8 +160,7 @@ def explorable_models() -> tuple[str, ...]:
     """
     from ..models import list_models
 
-    extra = tuple(m.name for m in list_models() if not m.builtin and not m.speed_dependent
-                  and m.name not in MODELS)
+    extra = tuple(m.name for m in list_models() if not m.builtin and m.name not in MODELS)
     return MODELS + extra
 
 
@@ -271,7 +270,8 @@ class ExploreState:
     track : str
         Alignment spectrum of the ride-comfort view (``raildamp track`` names).
     speed_kmh : float
-        Speed of the ride [km/h].
+        Speed of the ride [km/h]; on a model that depends on the speed, also that of the
+        sweep (a sinusoidal alignment), the histories and the modes.
     track_seed : int
         Seed of the track's synthesis.
     ride_duration_s : float
@@ -386,7 +386,24 @@ class ExploreState:
         if not self.settle_s < self.ride_duration_s:
             raise ParameterError(f"settle_s ({self.settle_s:g} s) must be below "
                                  f"ride_duration_s ({self.ride_duration_s:g} s)")
+        if self.speed_dependent:  # the alignment's wavelengths lie in the track data's
+            low, high = speed_band_hz(self.speed_kmh)
+            for name in ("fmin_hz", "fmax_hz", "history_frequency_hz"):
+                f = getattr(self, name)
+                if not low * (1 - 1e-12) <= f <= high * (1 + 1e-12):
+                    raise ParameterError(
+                        f"{name} ({f:g} Hz): on {self.model}, a sinusoidal alignment at "
+                        f"{self.speed_kmh:g} km/h, the track data's wavelengths give "
+                        f"{low:.4g}-{high:.4g} Hz")
         self.parameters()  # the set itself must be valid (cmin < cmax, increasing thresholds)
+
+    @property
+    def speed_dependent(self) -> bool:
+        """Whether the model's equations depend on the speed (the sweep is then a sinusoidal
+        alignment run over at :attr:`speed_kmh`, and the modes are those at that speed)."""
+        from ..models import get_model
+
+        return bool(get_model(self.model).speed_dependent)
 
     def value(self, key: str) -> float:
         """The value of the slider ``key`` (its default unless set).
@@ -497,6 +514,27 @@ def _text(value: Any) -> str:
     if isinstance(value, float):
         return repr(value)
     return str(value)
+
+
+def speed_band_hz(speed_kmh: float) -> tuple[float, float]:
+    """The frequencies [Hz] at which a sinusoidal alignment run over at ``speed_kmh`` has a
+    wavelength inside the track data's window
+    (:data:`~raildamp.excitation.alignment.TRACK_WAVELENGTH_WINDOW_M`).
+
+    Parameters
+    ----------
+    speed_kmh : float
+        The speed [km/h].
+
+    Returns
+    -------
+    (float, float)
+        ``V/L_max``, ``V/L_min`` [Hz].
+    """
+    from ..excitation.alignment import TRACK_WAVELENGTH_WINDOW_M
+
+    v = float(speed_kmh) / 3.6
+    return v / TRACK_WAVELENGTH_WINDOW_M[1], v / TRACK_WAVELENGTH_WINDOW_M[0]
 
 
 def _choice(name: str, value: Any, choices) -> None:

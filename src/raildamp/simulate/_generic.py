@@ -53,7 +53,7 @@ from . import _kernel as K
 from . import columns as C  # the output columns (one layout for every kernel)
 from .columns import (
     DAMP_ENERGY, DAMP_MAX_D, DAMP_N_CMAX, DAMP_N_CMIN, DAMP_SUM_D_SQ, DAMP_SUM_F_SQ,
-    N_DAMP_COLS, N_SIG_COLS, SIG_MAX, SIG_SUM_SQ,
+    N_DAMP_COLS, N_HIST_DAMP, N_SIG_COLS, SIG_MAX, SIG_SUM_SQ,
 )
 
 
@@ -836,8 +836,13 @@ def _batch_template(lo, hi, pm_all, gr_all, gb_all, pl_all, pd_all, ps_all, dela
                             hist[r, hr, 0] = t + dt
                             for i in range(NOUT):
                                 hist[r, hr, 1 + i] = w[(R_SIG + i) * LANES + l]
-                            for j in range(ND):
-                                hist[r, hr, 1 + NOUT + j] = w[(R_CEFF + j) * LANES + l]
+                            for j in range(ND):  # columns.HISTORY_DAMPER_SIGNALS
+                                o = 1 + NOUT + N_HIST_DAMP * j
+                                hist[r, hr, o] = w[(R_CEFF + j) * LANES + l]
+                                hist[r, hr, o + 1] = w[(R_C + j) * LANES + l]
+                                hist[r, hr, o + 2] = w[(R_F + j) * LANES + l]
+                                hist[r, hr, o + 3] = w[(R_M + 4 * j) * LANES + l]
+                                hist[r, hr, o + 4] = w[(R_M + 4 * j + 1) * LANES + l]
         for l in range(nl):
             if w[R_ALIVE * LANES + l] != 0.0:
                 FINISH(w, l, b + l, 0, k_done, k0, mem, states, out)
@@ -953,7 +958,8 @@ def layout(model, damper, sensors) -> dict[str, int]:
             "nmx": len(model.measurement_signals), "nm": nm, "nra": nra,
             "nmt": nm + nra * nd, "nzd": nzd, "nzs": nzs,
             "nmem": nmem, "nx": nx, "n_state": nx + nq + nd + nmem,
-            "n_out": C.N_OUT + N_SIG_COLS * nout + N_DAMP_COLS * nd, "n_hist": 1 + nout + nd}
+            "n_out": C.N_OUT + N_SIG_COLS * nout + N_DAMP_COLS * nd,
+            "n_hist": 1 + nout + N_HIST_DAMP * nd}
 
 
 def source_key(func) -> str | None:

@@ -68,7 +68,7 @@ from .columns import (
     N_OUT, OUT_ENERGY, OUT_FAIL_STEP, OUT_MAX_A1, OUT_MAX_D, OUT_MAX_V1, OUT_MAX_Y1,
     OUT_N_CMAX, OUT_N_CMIN, OUT_N_SAMPLES, OUT_STATUS, OUT_SUM_A1_SQ, OUT_SUM_AW_SQ,
     OUT_SUM_D_SQ, OUT_SUM_F_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, OUT_SUM_YW_SQ, STATUS_DIVERGED,
-    STATUS_OK,
+    STATUS_OK, history_signal_names,
 )
 
 #: A scenario diverged when |y| [m] or |ẏ| [m/s] exceeds ``max(DIVERGENCE_BOUND,
@@ -100,7 +100,9 @@ N_STATE = 7
 #: Scenarios advanced in lock-step by one block (same controller, different input cases).
 LANES = 8
 
-HISTORY_SIGNALS = ("time_s", "y1_m", "v1_m_s", "a1_m_s2", "y2_m", "v2_m_s", "yw_m", "c_n_s_m")
+#: The quarter model's outputs, then its one ideal damper's (columns.history_signal_names).
+HISTORY_SIGNALS = history_signal_names(("y1_m", "v1_m_s", "a1_m_s2", "y2_m", "v2_m_s", "yw_m"),
+                                       ("secondary",))
 N_HIST = len(HISTORY_SIGNALS)
 
 # -- rows of a block's scratch array (row r of lane l at z[r·W + l], W the block width) --
@@ -469,7 +471,14 @@ def _record(z, hist, n, w, row, t):
         hist[l, row, 4] = z[R_Y2 * w + l]
         hist[l, row, 5] = z[R_V2 * w + l]
         hist[l, row, 6] = z[R_YWE * w + l]
-        hist[l, row, 7] = z[R_C_END * w + l]
+        c = z[R_C_END * w + l]  # the ideal damper delivers what the law commands
+        stroke = z[R_Y1 * w + l] - z[R_Y2 * w + l]
+        vr = z[R_V1 * w + l] - z[R_V2 * w + l]
+        hist[l, row, 7] = c
+        hist[l, row, 8] = c
+        hist[l, row, 9] = c * vr
+        hist[l, row, 10] = stroke
+        hist[l, row, 11] = vr
 
 
 def _law_placeholder(d, vr, v_body, a_body, p):  # pragma: no cover - rebound per law

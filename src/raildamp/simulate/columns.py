@@ -22,7 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BASE_COLUMNS", "SIGNAL_COLUMNS", "DAMPER_COLUMNS", "OutputLayout",
+__all__ = ["BASE_COLUMNS", "SIGNAL_COLUMNS", "DAMPER_COLUMNS", "HISTORY_DAMPER_SIGNALS",
+           "history_signal_names", "OutputLayout",
            "STATUS_OK", "STATUS_DIVERGED", "STATUS_NONFINITE", "STATUS_TEXT"]
 
 #: The base columns, in order (``sum_*``: sums of squares over the samples after settling;
@@ -34,6 +35,41 @@ BASE_COLUMNS = ("sum_y1_sq", "sum_v1_sq", "sum_a1_sq", "sum_aw_sq", "sum_yw_sq",
 SIGNAL_COLUMNS = ("sum_sq", "max")
 #: The columns of each damper.
 DAMPER_COLUMNS = ("energy", "sum_d_sq", "max_d", "sum_f_sq", "n_cmin", "n_cmax")
+
+#: The time-history signals of each damper, after the time and the model's outputs (a
+#: model with one damper names them so; with several, ``c_<damper>_n_s_m``,
+#: ``force_<damper>_n`` …): the coefficient it delivers (force over velocity), the one the
+#: law commands, the force it delivers, its stroke and its velocity, at the end of each
+#: recorded step. The commanded force is ``c_cmd · vr``.
+_HISTORY_DAMPER = (("c", "n_s_m"), ("c_cmd", "n_s_m"), ("force", "n"), ("stroke", "m"),
+                   ("vr", "m_s"))
+HISTORY_DAMPER_SIGNALS = tuple(f"{stem}_{unit}" for stem, unit in _HISTORY_DAMPER)
+
+
+def history_signal_names(outputs, dampers) -> tuple[str, ...]:
+    """The columns of a run's time histories, in order: ``time_s``, the model's outputs,
+    then :data:`HISTORY_DAMPER_SIGNALS` of each damper (damper by damper; with several
+    dampers the damper's name sits before the unit, ``force_<damper>_n``).
+
+    Parameters
+    ----------
+    outputs : sequence of str
+        The model's output names.
+    dampers : sequence of str
+        The model's damper names.
+
+    Returns
+    -------
+    tuple of str
+        The names.
+    """
+    dampers = tuple(dampers)
+    if len(dampers) == 1:
+        per_damper = HISTORY_DAMPER_SIGNALS
+    else:
+        per_damper = tuple(f"{stem}_{d}_{unit}" for d in dampers for stem, unit in _HISTORY_DAMPER)
+    return ("time_s",) + tuple(outputs) + per_damper
+
 
 STATUS_OK = 0
 STATUS_DIVERGED = 1  #: a state became NaN/Inf or exceeded the divergence bounds
@@ -54,6 +90,7 @@ N_SIG_COLS = len(SIGNAL_COLUMNS)
 (DAMP_ENERGY, DAMP_SUM_D_SQ, DAMP_MAX_D, DAMP_SUM_F_SQ, DAMP_N_CMIN,
  DAMP_N_CMAX) = range(len(DAMPER_COLUMNS))
 N_DAMP_COLS = len(DAMPER_COLUMNS)
+N_HIST_DAMP = len(HISTORY_DAMPER_SIGNALS)  #: history columns of each damper
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from . import _kernel as K
 from .._jit_cache import planned
 from .batch import KernelBatch
 from .columns import OUT_FAIL_STEP, OUT_STATUS, OUT_SUM_A1_SQ, OUT_SUM_V1_SQ, OUT_SUM_Y1_SQ, \
-    N_OUT, STATUS_NONFINITE, STATUS_OK, OutputLayout
+    N_OUT, STATUS_NONFINITE, STATUS_OK, OutputLayout, history_signal_names
 
 if TYPE_CHECKING:
     from .result import SimulationResult
@@ -654,8 +654,7 @@ def _run_generic(controllers, packed_exc, n_case, *, model, damper, sensors, spe
             if progress is not None:
                 progress(tasks[b - 1][2], n_rows)
     names = tuple(s.name for s in model.output_signals)
-    hist_names = ("time_s",) + names + tuple(
-        "c_n_s_m" if sizes["nd"] == 1 else f"c_{d.name}_n_s_m" for d in model.dampers)
+    hist_names = history_signal_names(names, (d.name for d in model.dampers))
     return (out.reshape(n_ctrl, n_case, -1), states.reshape(n_ctrl, n_case, -1),
             hist.reshape(n_ctrl, n_case, n_hist, -1) if hist_every else None, names,
             hist_names, ())

@@ -27,7 +27,7 @@ from .positions import floor_signal_names, yaw_signal_name
 from .selector import SelectorFrequency, resolve_selector_frequencies, selector_records_dict
 from .stability import speed_stability
 
-__all__ = ["SweepResult", "run_sweep", "position_metrics", "POSITION_COLUMN_DESCRIPTIONS"]
+__all__ = ["SweepResult", "run_sweep", "refuse_unstable_speed", "position_metrics", "POSITION_COLUMN_DESCRIPTIONS"]
 
 #: What the per-position columns are (``<pos>`` is a floor position of the model).
 POSITION_COLUMN_DESCRIPTIONS = {
@@ -206,7 +206,8 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
             raise ParameterError("wavelength_m needs speed_kmh (the speed it is run over at)")
         excitation = SteppedSine(frequency_hz, amplitude=amplitude)
     else:
-        _refuse_unstable(model, params, speed_kmh, allow_unstable)
+        if not allow_unstable:
+            refuse_unstable_speed(model, params, speed_kmh)
         excitation = SinusoidalAlignment(
             speed_kmh=speed_kmh, amplitude=amplitude, window_m=window_m,
             wavelength_m=wavelength_m, frequency_hz=None if wavelength_m is not None else
@@ -231,11 +232,27 @@ def run_sweep(laws: Sequence[str | ControlLaw], frequency_hz, *, params: Paramet
     return SweepResult(result=result, params=resolved, selectors=selectors)
 
 
-def _refuse_unstable(model, params: ParameterSet, speed_kmh: float, allow: bool) -> None:
-    """A sweep at a speed where the linearised vehicle has a growing mode is refused."""
+def refuse_unstable_speed(model, params: ParameterSet, speed_kmh: float) -> None:
+    """Refuse a sweep at a speed where the linearised vehicle has a growing mode.
+
+    Parameters
+    ----------
+    model : str or VehicleModel
+        The model (one that does not depend on the speed always passes).
+    params : ParameterSet
+        Its parameters.
+    speed_kmh : float
+        The speed [km/h].
+
+    Raises
+    ------
+    DivergenceError
+        A mode grows at that speed with the dampers at ``cmin``, ``cs`` or ``cmax`` (the
+        message names it and the way to run anyway).
+    """
     from ..models import get_model
     m = get_model(model)
-    if allow or not m.speed_dependent:
+    if not m.speed_dependent:
         return
     (row,) = speed_stability(m, params, [speed_kmh])
     if not row["stable"]:
