@@ -611,8 +611,8 @@ def run(*, quick: bool = False, repeats: int | None = None, cold: bool | None = 
     two empty-cache lines run (default: not with ``quick``). ``only``: the workloads to run
     (e.g. ``("W5",)``), and of :data:`LINES` the lines (``"compile"``: the cold robustness
     build); then the writer, import and cold-start lines are left out too."""
-    from raildamp.studies.bench import (count_operations, stability_sweep_time, study_throughput,
-                                        sweep_overhead, write_speed)
+    from raildamp.cli.bench import stability_sweep_time
+    from raildamp.studies.bench import count_operations, study_throughput, sweep_overhead, write_speed
 
     custom = suite is not None  # the tests' miniature suite: a miniature writer line too
     suite = all_workloads(quick=quick) if suite is None else suite

@@ -1,4 +1,5 @@
-"""The import graph of ``src/raildamp`` has no cycle, function-level imports included.
+"""The import graph of ``src/raildamp`` has no cycle and keeps the layers of
+``pyproject.toml`` (import-linter), function-level imports included.
 
 A registry (models, dampers, sensors) holds no import of the modules that register into it:
 the package's ``__init__`` imports them, so that the base module is below the concrete ones.
@@ -9,6 +10,10 @@ import of its own package.
 from __future__ import annotations
 
 import ast
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -135,3 +140,34 @@ def test_dampers_and_sensors_take_the_shared_vocabulary_from_below_the_models():
     for module, targets in graph.items():
         if module.startswith(("raildamp.dampers", "raildamp.sensors")):
             assert not {t for t in targets if t.startswith("raildamp.models")}, module
+
+
+def _lint_imports(src: Path) -> subprocess.CompletedProcess:
+    """``lint-imports`` (import-linter) on the package under ``src`` with the contracts of
+    ``pyproject.toml``."""
+    root = SRC.parent
+    command = Path(sys.executable).parent / "lint-imports"
+    env = dict(os.environ, PYTHONPATH=str(src))
+    return subprocess.run([str(command), "--config", str(root / "pyproject.toml"),
+                           "--no-cache"], cwd=root, env=env, capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_the_layers_of_pyproject_hold():
+    """No module imports from a layer above its own (docs/architecture.md, "Layers")."""
+    done = _lint_imports(SRC)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    assert "1 kept, 0 broken" in done.stdout
+
+
+def test_a_back_arrow_breaks_the_layers(tmp_path):
+    """The contract sees a function-level import against the layer order."""
+    copy = tmp_path / "src"
+    shutil.copytree(SRC / "raildamp", copy / "raildamp",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    sets = copy / "raildamp" / "parameters" / "sets.py"
+    sets.write_text(sets.read_text(encoding="utf-8") + "\n\ndef _back():\n"
+                    "    from ..studies import sweep  # noqa: F401\n", encoding="utf-8")
+    done = _lint_imports(copy)
+    assert done.returncode != 0
+    assert "raildamp.parameters is not allowed to import raildamp.studies" in done.stdout

@@ -1,11 +1,11 @@
-"""Kalker's linear creep coefficients (raildamp.models.kalker) against his table."""
+"""Kalker's linear creep coefficients (raildamp.parameters.kalker) against his table."""
 
 import math
 
 import pytest
 
 from raildamp.errors import ParameterError
-from raildamp.models.kalker import creep_coefficients, kalker_coefficients, shear_modulus
+from raildamp.parameters.kalker import creep_coefficients, kalker_coefficients, shear_modulus
 
 
 def test_circular_contact_matches_kalkers_table():

@@ -143,3 +143,48 @@ def _c_library_bench() -> int:
             if subprocess.run([str(exe), *map(str, vectors)]).returncode != 0:
                 raise ConfigError(f"{exe.name} failed on {c / 'vectors'}")
     return 0
+
+
+#: The stability sweep W5 is timed with: 56 speeds, 50 to 600 km/h (a command: it is timed
+#: through the CLI, so it lives here, above the studies).
+STABILITY_COMMAND = ("stability", "--model", "full-lateral", "--speed-kmh", "50:600:10")
+
+
+def stability_sweep_time(*, repeats: int = 5) -> dict:
+    """Seconds ``raildamp stability --model full-lateral --speed-kmh 50:600:10`` (56
+    speeds, every mode) takes in this process, warm (a first run untimed), its table
+    written to a temporary CSV.
+
+    Returns
+    -------
+    dict
+        ``command``, ``times_s`` (each run) and ``median_s``.
+    """
+    import contextlib
+    import io
+    import statistics
+    import tempfile
+    import time
+    from pathlib import Path
+
+    from . import main
+
+    with tempfile.TemporaryDirectory(prefix="raildamp-bench-") as tmp:
+        argv = [*STABILITY_COMMAND, "--out", str(Path(tmp) / "stability.csv")]
+
+        def once() -> float:
+            sink = io.StringIO()
+            start = time.perf_counter()
+            with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+                code = main(argv)
+            wall = time.perf_counter() - start
+            if code != 0:
+                from ..errors import SimulationError
+
+                raise SimulationError(f"raildamp {' '.join(argv)} failed: {sink.getvalue()}")
+            return wall
+
+        once()
+        times = [once() for _ in range(max(1, int(repeats)))]
+    return {"command": "raildamp " + " ".join(STABILITY_COMMAND), "times_s": times,
+            "median_s": statistics.median(times)}

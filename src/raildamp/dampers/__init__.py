@@ -11,6 +11,10 @@ from .bingham import BinghamDamper as BinghamDamper
 from .bouc_wen import BoucWenDamper as BoucWenDamper
 from .characterise import DamperLoop as DamperLoop, characterise as characterise
 from .inverse import INVERSE_MODELS as INVERSE_MODELS
+from ..parameters.parts import provide as _provide
+
+# a parameter set checks the damper it names through this lookup (parameters sit below)
+_provide("damper", build=get_damper, names=lambda: [cls.name for cls in list_dampers()])
 
 # the public API (tests/test_docstrings.py: each name documented, each re-export listed)
 __all__ = [

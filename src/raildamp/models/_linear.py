@@ -270,6 +270,8 @@ def generated_source(pattern: Pattern) -> str:
             cols = pattern.geometry[0 if g == "gr" else 1][j]
             expr = " + ".join(f"{g}[{j}, {c}] * {v}[{c}]" for c in cols) or "0.0"
             lines.append(f"        m[{4 * j + k}] = {expr}")
+    if not n_dampers:  # an empty pattern (its reference set did not fit): no sums
+        lines.append("        pass")
     lines.append("    else:")
     lines.append("        dense_damper_measurements(q, qd, qh, gr, gb, m)")
     lines.append("")

@@ -12,7 +12,7 @@ per value, its source or the assumption made); the default is
 either complete or names a built-in ``base = "NAME"`` whose values it overrides; the
 creep coefficients are given in ``[full_vehicle.creep]`` either directly (``f11``,
 ``f22``, ``f23``, ``f33``) or as Kalker's ellipse (``semi_axis_a_m``, ``semi_axis_b_m``,
-``shear_modulus_pa``, ``poisson_ratio``, plus ``f33``), see :mod:`raildamp.models.kalker`.
+``shear_modulus_pa``, ``poisson_ratio``, plus ``f33``), see :mod:`raildamp.parameters.kalker`.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from importlib import resources
 from typing import Any
 
 from ..errors import ConfigError, ParameterError, did_you_mean
+from .kalker import creep_coefficients
 
 __all__ = ["FullVehicleParameters", "full_vehicle_from_dict", "builtin_full_vehicle",
            "list_full_vehicle_sets", "DEFAULT_FULL_VEHICLE_SET", "FULL_VEHICLE_UNITS"]
@@ -241,7 +242,6 @@ def _creep(table: Any, base: FullVehicleParameters | None, where: str) -> dict[s
         for key in _CREEP_ELLIPSE + ("f33",):
             if key not in table:
                 raise ParameterError(f"{where}.creep: missing required value {key!r}")
-        from ..models.kalker import creep_coefficients
 
         for key in _CREEP_ELLIPSE:
             _number_any(f"{where}.creep.{key}", table[key])

@@ -15,6 +15,7 @@ from typing import Any, ClassVar
 
 from ..errors import ParameterError
 from .full_vehicle import FullVehicleParameters, builtin_full_vehicle
+from .parts import build_part
 
 __all__ = [
     "PARAMETER_UNITS",
@@ -199,6 +200,8 @@ class _PartSpec:
             raise ParameterError(f"{self._what} options must be name = value pairs, got "
                                  f"{self.options!r}") from None
         object.__setattr__(self, "options", options)
+        if self.model == self._default and not options:
+            return  # the paper's part, as it is: nothing to check (models build this early)
         part = self.build()  # validates the name and every option
         object.__setattr__(self, "model", part.name)
 
@@ -241,9 +244,7 @@ class DamperModelSpec(_PartSpec):
 
     def build(self):
         """The damper model this spec describes."""
-        from ..dampers import get_damper
-
-        return get_damper(self.model, **dict(self.options))
+        return build_part("damper", self.model, **dict(self.options))
 
 
 @dataclass(frozen=True)
@@ -270,9 +271,7 @@ class SensorSpec(_PartSpec):
 
     def build(self):
         """The sensor chain this spec describes."""
-        from ..sensors import get_sensors
-
-        return get_sensors(self.model, **dict(self.options))
+        return build_part("sensors", self.model, **dict(self.options))
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,7 @@ from typing import Any
 from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, UnknownNameError, did_you_mean
 from .full_vehicle import FULL_VEHICLE_UNITS, full_vehicle_from_dict
+from .parts import part_names
 from .sets import (DAMPER_TOP_KEYS, PARAMETER_UNITS, DamperLimits, DamperModelSpec,
                    LawParameters, ParameterSet, SensorSpec, VehicleParameters, damper_table_name)
 
@@ -58,9 +59,7 @@ _UNITS = {**{k: v.replace("·", "*").replace("²", "^2")
 def _damper_model(section: dict[str, Any], base: DamperModelSpec) -> DamperModelSpec:
     """The damper model of a ``[damper]`` table (its ``model``, top-level options and the
     model's sub-table), starting from ``base``'s."""
-    from ..dampers import list_dampers
-
-    tables = {damper_table_name(cls.name): cls.name for cls in list_dampers()}
+    tables = {damper_table_name(name): name for name in part_names("damper")}
     given = [k for k, v in section.items() if isinstance(v, dict) and k in tables]
     # one model's table and no `model` key: the table says which model it is
     default = tables[given[0]] if "model" not in section and len(given) == 1 else base.model

@@ -10,11 +10,7 @@ import re
 
 import numpy as np
 
-__all__ = ["count_operations", "write_speed", "stability_sweep_time", "STABILITY_COMMAND",
-           "study_throughput", "sweep_overhead"]
-
-#: The stability sweep W5 is timed with: 56 speeds, 50 to 600 km/h.
-STABILITY_COMMAND = ("stability", "--model", "full-lateral", "--speed-kmh", "50:600:10")
+__all__ = ["count_operations", "write_speed", "study_throughput", "sweep_overhead"]
 
 _FLOPS = ("fadd", "fsub", "fmul", "fdiv")
 _OTHER = ("fcmp", "select", "call double @llvm.fabs", "call double @llvm.maxnum",
@@ -91,46 +87,6 @@ def write_speed(n_rows: int) -> dict:
     text = result.to_csv_text()
     t2 = time.perf_counter()
     return {"rows": int(n_rows), "simulate_s": t1 - t0, "write_s": t2 - t1, "bytes": len(text)}
-
-
-def stability_sweep_time(*, repeats: int = 5) -> dict:
-    """Seconds ``raildamp stability --model full-lateral --speed-kmh 50:600:10`` (56
-    speeds, every mode) takes in this process, warm (a first run untimed), its table
-    written to a temporary CSV.
-
-    Returns
-    -------
-    dict
-        ``command``, ``times_s`` (each run) and ``median_s``.
-    """
-    import contextlib
-    import io
-    import statistics
-    import tempfile
-    import time
-    from pathlib import Path
-
-    from ..cli import main
-
-    with tempfile.TemporaryDirectory(prefix="raildamp-bench-") as tmp:
-        argv = [*STABILITY_COMMAND, "--out", str(Path(tmp) / "stability.csv")]
-
-        def once() -> float:
-            sink = io.StringIO()
-            start = time.perf_counter()
-            with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
-                code = main(argv)
-            wall = time.perf_counter() - start
-            if code != 0:
-                from ..errors import SimulationError
-
-                raise SimulationError(f"raildamp {' '.join(argv)} failed: {sink.getvalue()}")
-            return wall
-
-        once()
-        times = [once() for _ in range(max(1, int(repeats)))]
-    return {"command": "raildamp " + " ".join(STABILITY_COMMAND), "times_s": times,
-            "median_s": statistics.median(times)}
 
 
 def study_throughput(n_groups: int = 10_000) -> dict:
