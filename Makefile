@@ -11,7 +11,7 @@ DEV_STAMP := $(VENV)/.dev-installed-$(SUM)
 # the engine and law tests that run in pure Python in seconds (marker `nojit`)
 NOJIT_ENV := NUMBA_DISABLE_JIT=1 MPLBACKEND=Agg
 
-.PHONY: reproduce test test-fast lint coverage-nojit docs bench venv dev clean
+.PHONY: reproduce test test-fast lint coverage-nojit docs bench c-header venv dev clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -57,6 +57,10 @@ docs: $(DEV_STAMP)
 
 bench: $(STAMP)
 	$(BIN)/raildamp bench
+
+# the C header's law ids and parameter slots, from src/raildamp/control (a test checks them)
+c-header: $(STAMP)
+	$(BIN)/python -m raildamp.export.c_header c/include/raildamp.h
 
 clean:
 	rm -rf $(VENV) reproduction .pytest_cache .hypothesis docs/_build .coverage

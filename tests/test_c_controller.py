@@ -82,6 +82,27 @@ def test_c_library_and_fmu_state_machine_are_clean_under_asan_and_ubsan(tmp_path
     assert messages and int(messages.group(1)) > 100  # every refused call logged once
 
 
+def test_the_header_s_ids_and_slots_are_generated_from_the_python_declarations(tmp_path,
+                                                                            monkeypatch):
+    from raildamp.control import _layout
+    from raildamp.export import c_header
+
+    header = ROOT / "c" / "include" / "raildamp.h"
+    assert c_header.header_block(header.read_text()) == c_header.generated_block(), \
+        "c/include/raildamp.h is stale: run `make c-header`"
+    # a new slot in _layout reaches the header through the generator alone
+    copy = tmp_path / "raildamp.h"
+    copy.write_text(header.read_text())
+    monkeypatch.setattr(_layout, "P_NEW_GAIN", _layout.N_PACKED, raising=False)
+    monkeypatch.setattr(_layout, "N_PACKED", _layout.N_PACKED + 1)
+    assert c_header.write_header(copy) is True
+    text = copy.read_text()
+    assert "RD_P_NEW_GAIN = 40, RD_N_PACKED = 41" in text
+    assert text.replace(c_header.header_block(text), "") == \
+        header.read_text().replace(c_header.header_block(header.read_text()), "")
+    assert c_header.write_header(copy) is False  # nothing left to change
+
+
 def test_c_header_law_ids_are_the_registry_ids():
     header = (ROOT / "c" / "include" / "raildamp.h").read_text()
     ids = {name.lower().replace("_", "-"): int(v)
