@@ -405,8 +405,10 @@ def test_ride_memory_does_not_grow_with_the_duration():
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
     # before: about 0.65 MB per simulated second (290 MB here); now the stored track profile
-    # only (16 B per 0.25 m, 1.7 MB here)
-    assert peaks[1] - peaks[0] < 15e6, peaks
+    # and the chunks' bookkeeping only (2.8 MB here). 600 s runs 5 chunks of 131 s, 150 s
+    # one and a short one: a chunk's histories (12.6 MB) kept alive while the next chunk
+    # runs (a view of them left in a loop variable) would show here
+    assert peaks[1] - peaks[0] < 8e6, peaks
 
 
 def test_the_uniform_grid_survives_position_rounding():

@@ -701,7 +701,10 @@ def run_ride(laws: Sequence[str | ControlLaw], speed_kmh, *, track="german-low",
                 for a, i in enumerate(rows_g):
                     for b, j in enumerate(cols_g):
                         pos_streams[pos][i][j].feed(floor[a, b])
+            # the chunk's histories go before the next chunk runs (the signals above are
+            # views of them: two chunks' histories at once would double the peak)
             res = dataclasses.replace(res, history=None)
+            accel = track_input = floor = yw = None
             done += 1
             if progress is not None:
                 progress(done, n_chunks)
