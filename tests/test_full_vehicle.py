@@ -245,3 +245,38 @@ def _toml(v):
     if isinstance(v, str):
         return f'"{v}"'
     return repr(v)
+
+
+@pytest.mark.parametrize("speed_kmh", [60.0, 200.0, 300.0])
+def test_a_run_along_a_straight_track_laid_at_an_angle_meets_no_force(speed_kmh):
+    """Every body following a straight track at the small angle θ (lateral θ·(V t + x) at
+    its position x, yaw θ, no roll) is an equilibrium: no suspension element strains and no
+    wheel–rail force acts, the gravitational yaw stiffness included (it acts on the yaw
+    relative to the track, ψ − u̇/V; on the absolute yaw it would leave kgψ·θ)."""
+    theta, t = 1e-3, 3.7
+    v = speed_kmh / 3.6
+    fv = BASE.full_vehicle
+    system = FULL.system(BASE, v)
+    l = fv.bogie_half_spacing_m
+    x_wheelsets = FULL._wheelset_x(fv)
+    lateral = {"yc": 0.0, "yb1": l, "yb2": -l,
+               **{f"yw{i + 1}": x for i, x in enumerate(x_wheelsets)}}
+    q, qd = np.zeros(len(NAMES)), np.zeros(len(NAMES))
+    for i, name in enumerate(NAMES):
+        if name in lateral:
+            q[i], qd[i] = theta * (v * t + lateral[name]), theta * v
+        elif name.startswith(("psi", "thetay")):  # the yaw dampers' junctions yaw too
+            q[i] = theta
+    assert np.count_nonzero(q == theta) == 9  # carbody, 2 bogies, 4 wheelsets, 2 junctions
+    u = theta * (v * t + np.array(x_wheelsets))
+    ud = np.full(4, theta * v)
+
+    def residual(input_damping):
+        return (system.damping @ qd + system.stiffness @ q - system.input_stiffness @ u
+                - input_damping @ ud)
+
+    scale = np.max(np.abs(system.stiffness @ q))
+    assert np.max(np.abs(residual(system.input_damping))) <= 1e-9 * scale
+    wrong = residual(np.zeros_like(system.input_damping))  # kgψ on the absolute yaw
+    yaws = [NAMES.index(f"psiw{i + 1}") for i in range(4)]
+    np.testing.assert_allclose(wrong[yaws], fv.gravitational_yaw_stiffness * theta, rtol=1e-9)

@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 from typing import Any
 from urllib.parse import parse_qsl, urlencode
 
+from ..dampers import list_dampers
+from ..sensors import ESTIMATORS, list_sensors
 from ..errors import ConfigError, ParameterError, did_you_mean
 
 __all__ = ["MAX_LAWS", "DEFAULT_LAWS", "ParameterControl", "ExploreState", "parameter_controls",
@@ -40,10 +42,10 @@ MAX_SPEED_KMH = 600.0
 #: The built-in vehicle models explore runs (see docs/explore.md); the models of a
 #: ``--model-file`` join them (:func:`explorable_models`).
 MODELS = ("quarter-lateral", "full-lateral")
-#: Damper models, sensor chains, estimators and evaluation modes the page offers.
-DAMPERS = ("ideal", "lag", "bingham", "bouc-wen")
-SENSOR_CHAINS = ("perfect", "typical")
-ESTIMATORS = ("integrate", "kalman")
+#: Damper models (the registry's built-in ones), sensor chains, estimators and evaluation
+#: modes the page offers.
+DAMPERS = tuple(damper.name for damper in list_dampers())
+SENSOR_CHAINS = tuple(chain.name for chain in list_sensors())
 EVALUATIONS = ("stage", "sampled")
 
 #: Fields whose validator accepts 0 (a slider then starts at 0).

@@ -22,10 +22,11 @@ each contact; ``b`` half the distance between the contact points, ``r0`` the rol
 radius, ``λ`` the equivalent conicity, ``W`` the axle load)::
 
     Fy = −2 f22 (ẏ/V − ψ) − 2 f23 ψ̇/V − kgy (y − u)
-    Mz = −2 f11 b (b ψ̇/V + λ (y − u)/r0) + 2 f23 (ẏ/V − ψ) − 2 f33 ψ̇/V − kgψ ψ
+    Mz = −2 f11 b (b ψ̇/V + λ (y − u)/r0) + 2 f23 (ẏ/V − ψ) − 2 f33 ψ̇/V − kgψ (ψ − u̇/V)
 
 with the gravitational stiffness ``kgy = W λ/b`` and the gravitational angular
-stiffness ``kgψ = −W λ b`` (destabilising) of a conical profile. Suspension elements
+stiffness ``kgψ = −W λ b`` (destabilising) of a conical profile, which acts on the yaw
+relative to the track's direction ``u'(x) = u̇/V`` under the wheelset. Suspension elements
 (per element values of :class:`~raildamp.parameters.full_vehicle.FullVehicleParameters`):
 
 - primary, per wheelset: lateral stiffness and damping ``2 kpy``, ``2 cpy`` between the
@@ -98,12 +99,14 @@ def _spring(mat: np.ndarray, row: np.ndarray, value: float) -> None:
 def wheel_rail_terms(fv, speed_m_s: float | None):
     """The linear wheel–rail terms of one wheelset at ``speed_m_s`` [m/s].
 
-    Returns ``(C, K, Ku)``: ``C`` and ``K`` 2×2 over ``(y, ψ)``, ``Ku`` of shape (2,),
-    the input ``u``'s column (module docstring). ``speed_m_s=None``: zeros (geometry only).
+    Returns ``(C, K, Ku, Cu)``: ``C`` and ``K`` 2×2 over ``(y, ψ)``, ``Ku`` and ``Cu`` of
+    shape (2,), the columns of the input ``u`` and of its rate ``u̇`` (module docstring:
+    the gravitational yaw stiffness acts on the yaw relative to the track, ``ψ − u̇/V``).
+    ``speed_m_s=None``: zeros (geometry only).
     """
-    c, k, ku = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2)
+    c, k, ku, cu = np.zeros((2, 2)), np.zeros((2, 2)), np.zeros(2), np.zeros(2)
     if speed_m_s is None:
-        return c, k, ku
+        return c, k, ku, cu
     v = float(speed_m_s)
     b, r0, lam = fv.contact_half_distance_m, fv.wheel_radius_m, fv.conicity
     kgy, kgpsi = fv.gravitational_stiffness, fv.gravitational_yaw_stiffness
@@ -117,7 +120,8 @@ def wheel_rail_terms(fv, speed_m_s: float | None):
     k[1, 1] = 2.0 * fv.f23 + kgpsi
     ku[0] = kgy
     ku[1] = 2.0 * fv.f11 * b * lam / r0
-    return c, k, ku
+    cu[1] = kgpsi / v  # the track's direction under the wheelset: u'(x) = u̇/V
+    return c, k, ku, cu
 
 
 class FullLateral(LinearVehicleModel):
@@ -279,6 +283,7 @@ def full_lateral_system(fv, speed_m_s, dampers_per_bogie: int, n_outputs: int) -
     k = np.zeros((n, n))
     c = np.zeros((n, n))
     ku = np.zeros((n, 4))
+    cu = np.zeros((n, 4))
     l, a = fv.bogie_half_spacing_m, fv.wheelbase_half_m
     bogie_x = (l, -l)
     dp = fv.primary_half_span_m
@@ -292,11 +297,12 @@ def full_lateral_system(fv, speed_m_s, dampers_per_bogie: int, n_outputs: int) -
         _spring(k, e(wpsi) - e(bpsi), 2.0 * fv.primary_longitudinal_stiffness * dp ** 2)
         _spring(k, e(bphi), 2.0 * fv.primary_vertical_stiffness * dp ** 2)
         _spring(c, e(bphi), 2.0 * fv.primary_vertical_damping * dp ** 2)
-        cw, kw, kuw = wheel_rail_terms(fv, speed_m_s)
+        cw, kw, kuw, cuw = wheel_rail_terms(fv, speed_m_s)
         idx = [wy, wpsi]
         c[np.ix_(idx, idx)] += cw
         k[np.ix_(idx, idx)] += kw
         ku[idx, i] += kuw
+        cu[idx, i] += cuw
     # secondary suspension
     dampers, bodies = [], []
     offsets = (0.0,) if dampers_per_bogie == 1 else (fv.lateral_damper_offset_m,
@@ -344,7 +350,7 @@ def full_lateral_system(fv, speed_m_s, dampers_per_bogie: int, n_outputs: int) -
     meas_qdd = np.zeros((4, n))
     meas_qd[0, _YC] = meas_qd[1, _PSIC] = 1.0
     meas_qdd[2, _YC] = meas_qdd[3, _PSIC] = 1.0
-    return LinearSystem(mass, c, k, ku, np.zeros((n, 4)), r, bmat,
+    return LinearSystem(mass, c, k, ku, cu, r, bmat,
                         {"q": oq, "qd": oqd, "qdd": oqdd, "u": ou},
                         {"qd": meas_qd, "qdd": meas_qdd})
 

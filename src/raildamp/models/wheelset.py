@@ -8,7 +8,8 @@ those of ``full-lateral`` (:func:`raildamp.models.full_lateral.wheel_rail_terms`
 signs: ``y`` to the right, ``ψ`` nose to the right)::
 
     m ÿ + c ẏ + 2 f22 (ẏ/V − ψ) + 2 f23 ψ̇/V + (ky + kgy) y = kgy u
-    I ψ̈ + 2 f11 b (b ψ̇/V + λ (y − u)/r0) − 2 f23 (ẏ/V − ψ) + 2 f33 ψ̇/V + (kψ + kgψ) ψ = 0
+    I ψ̈ + 2 f11 b (b ψ̇/V + λ (y − u)/r0) − 2 f23 (ẏ/V − ψ) + 2 f33 ψ̇/V + (kψ + kgψ) ψ
+        = kgψ u̇/V
 
 Its uses are closed-form checks: Klingel's kinematic frequency ``V/(2π)·sqrt(λ/(r0 b))``
 (the massless, unsuspended limit) and the critical speed of the 2-DOF characteristic
@@ -54,14 +55,14 @@ class Wheelset(LinearVehicleModel):
         """The wheelset's matrices (:class:`LinearSystem`) at ``speed_m_s`` [m/s]."""
         fv = params.full_vehicle
         mass = np.diag([fv.wheelset_mass, fv.wheelset_yaw_inertia])
-        c, k, ku = wheel_rail_terms(fv, speed_m_s)
+        c, k, ku, cu = wheel_rail_terms(fv, speed_m_s)
         k = k + np.diag([fv.wheelset_lateral_stiffness, fv.wheelset_yaw_stiffness])
         oq, oqd, oqdd = (np.zeros((6, 2)) for _ in range(3))
         ou = np.zeros((6, 1))
         oq[0, 0] = oqd[1, 0] = oqdd[2, 0] = oq[3, 1] = oq[4, 0] = 1.0
         ou[4, 0] = -1.0
         ou[5, 0] = 1.0
-        return LinearSystem(mass, c, k, ku.reshape(2, 1), np.zeros((2, 1)),
+        return LinearSystem(mass, c, k, ku.reshape(2, 1), cu.reshape(2, 1),
                             np.array([[1.0, 0.0]]), np.array([[1.0, 0.0]]),
                             {"q": oq, "qd": oqd, "qdd": oqdd, "u": ou}, {})
 

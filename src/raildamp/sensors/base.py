@@ -147,7 +147,7 @@ def get_sensors(name: "str | SensorChain | None" = None, **options) -> SensorCha
     return cls(**options)
 
 
-def list_sensors() -> list[type]:
+def list_sensors() -> list[type[SensorChain]]:
     """The registered sensor chain classes, in registration order.
 
     Returns
