@@ -148,7 +148,9 @@ def test_bingham_in_the_vehicle_never_injects_energy():
     force, vr = res.history_signal("force_n"), res.history_signal("vr_m_s")
     assert np.all(force * vr >= 0)
     np.testing.assert_allclose(force, c_eff * vr, rtol=1e-9, atol=1e-9)
-    # the lagging fluid delivers another force than the law commands
+    # the lagging fluid delivers another force than the law commands: at each of the laws'
+    # switches the delivered force trails the commanded step by the damper's time constant,
+    # a gap of the order of the force itself, far above 5 %
     commanded = res.history_signal("c_cmd_n_s_m") * vr
     assert np.max(np.abs(force - commanded)) > 0.05 * np.max(np.abs(force))
     assert np.all(res.raw[..., K.OUT_ENERGY] > 0)

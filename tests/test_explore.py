@@ -570,5 +570,7 @@ def test_a_lagging_damper_delivers_another_force_than_commanded():
     np.testing.assert_allclose(hist["force_cmd_n"], hist["c_cmd_n_s_m"] * hist["vr_m_s"])
     np.testing.assert_allclose(hist["force_n"], hist["c_n_s_m"] * hist["vr_m_s"], rtol=1e-9,
                                atol=1e-6)
+    # a first-order lag of τ = 0.02 s at 1.5 Hz trails by ωτ ≈ 0.19 rad, so the two forces
+    # differ by about 19 % of the peak on a sine (more at the laws' switching instants)
     gap = np.max(np.abs(hist["force_n"] - hist["force_cmd_n"]))
     assert gap > 0.05 * np.max(np.abs(hist["force_n"]))

@@ -12,6 +12,7 @@ never overwrites a newer one.
 
 from __future__ import annotations
 
+import functools
 import threading
 import time
 from dataclasses import dataclass, field
@@ -231,7 +232,7 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
     """The last periods of a run at the history frequency, per law: the model's reference
     output and its reference damper's (damper 0) signals, whatever the model."""
     from ..simulate import simulate
-    from ..simulate.columns import HISTORY_DAMPER_SIGNALS, N_HIST_DAMP
+    from ..simulate.columns import damper_history_names
 
     f = state.history_frequency_hz
     window_s = HISTORY_PERIODS / f
@@ -242,9 +243,7 @@ def _histories(state: ExploreState, laws, params) -> dict[str, dict[str, np.ndar
     every = max(1, n_window // _HISTORY_POINTS)
     result = simulate(list(laws), _excitation(state, [f]), params=params,
                       history_every=every, **kwargs)
-    first = 1 + len(result.signals)  # damper 0's signals follow the time and the outputs
-    damper0 = dict(zip(HISTORY_DAMPER_SIGNALS,
-                       result.history_signals[first:first + N_HIST_DAMP]))
+    damper0 = damper_history_names(result.dampers, 0)
     reference = _reference_output(state)
     out = {}
     for law in laws:
@@ -373,11 +372,19 @@ def stability_curve(state: ExploreState) -> dict:
         "least_damping_ratio": [...], "least_mode": [...], "critical_speed_kmh" (None if
         none in the range), "critical_mode", "critical_frequency_hz"}]}``.
     """
+    from ..parameters import LawParameters
+
+    # the modes do not depend on the laws' parameters: a slider of a law reuses the curve
+    return _stability_of(state.model, state.parameters().replace(control=LawParameters()))
+
+
+@functools.lru_cache(maxsize=16)
+def _stability_of(model_name: str, params) -> dict:
+    """:func:`stability_curve` of a model and a parameter set (cached on both)."""
     from ..models import get_model
     from ..studies.stability import DAMPING_SETTINGS, stability_sweep
 
-    params = state.parameters()
-    model = get_model(state.model)
+    model = get_model(model_name)
     settings = []
     for damping in DAMPING_SETTINGS:
         r = stability_sweep(model, params, STABILITY_SPEEDS_KMH, damping=damping)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["BASE_COLUMNS", "SIGNAL_COLUMNS", "DAMPER_COLUMNS", "HISTORY_DAMPER_SIGNALS",
-           "history_signal_names", "OutputLayout",
+           "damper_history_names", "history_signal_names", "OutputLayout",
            "STATUS_OK", "STATUS_DIVERGED", "STATUS_NONFINITE", "STATUS_TEXT"]
 
 #: The base columns, in order (``sum_*``: sums of squares over the samples after settling;
@@ -46,10 +46,32 @@ _HISTORY_DAMPER = (("c", "n_s_m"), ("c_cmd", "n_s_m"), ("force", "n"), ("stroke"
 HISTORY_DAMPER_SIGNALS = tuple(f"{stem}_{unit}" for stem, unit in _HISTORY_DAMPER)
 
 
+def damper_history_names(dampers, j: int) -> dict[str, str]:
+    """The history columns of damper ``j``: each of :data:`HISTORY_DAMPER_SIGNALS` to its
+    name in a run of a model with ``dampers`` (with several dampers the damper's name sits
+    before the unit, ``force_<damper>_n``).
+
+    Parameters
+    ----------
+    dampers : sequence of str
+        The model's damper names.
+    j : int
+        The damper.
+
+    Returns
+    -------
+    dict of str to str
+        ``{"c_n_s_m": ..., "c_cmd_n_s_m": ..., "force_n": ..., ...}``.
+    """
+    dampers = tuple(dampers)
+    if len(dampers) == 1:
+        return dict(zip(HISTORY_DAMPER_SIGNALS, HISTORY_DAMPER_SIGNALS))
+    return {f"{stem}_{unit}": f"{stem}_{dampers[j]}_{unit}" for stem, unit in _HISTORY_DAMPER}
+
+
 def history_signal_names(outputs, dampers) -> tuple[str, ...]:
     """The columns of a run's time histories, in order: ``time_s``, the model's outputs,
-    then :data:`HISTORY_DAMPER_SIGNALS` of each damper (damper by damper; with several
-    dampers the damper's name sits before the unit, ``force_<damper>_n``).
+    then :func:`damper_history_names` of each damper, damper by damper.
 
     Parameters
     ----------
@@ -64,11 +86,8 @@ def history_signal_names(outputs, dampers) -> tuple[str, ...]:
         The names.
     """
     dampers = tuple(dampers)
-    if len(dampers) == 1:
-        per_damper = HISTORY_DAMPER_SIGNALS
-    else:
-        per_damper = tuple(f"{stem}_{d}_{unit}" for d in dampers for stem, unit in _HISTORY_DAMPER)
-    return ("time_s",) + tuple(outputs) + per_damper
+    return ("time_s",) + tuple(outputs) + tuple(
+        name for j in range(len(dampers)) for name in damper_history_names(dampers, j).values())
 
 
 STATUS_OK = 0
