@@ -11,7 +11,7 @@ DEV_STAMP := $(VENV)/.dev-installed-$(SUM)
 # the engine and law tests that run in pure Python in seconds (marker `nojit`)
 NOJIT_ENV := NUMBA_DISABLE_JIT=1 MPLBACKEND=Agg
 
-.PHONY: reproduce test test-fast lint coverage-nojit docs bench c-header venv dev clean
+.PHONY: reproduce test test-fast lint coverage-nojit docs bench c-header docs-tables venv dev clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -60,7 +60,10 @@ bench: $(STAMP)
 
 # the C header's law ids and parameter slots, from src/raildamp/control (a test checks them)
 c-header: $(STAMP)
-	$(BIN)/python -m raildamp.export.c_header c/include/raildamp.h
+	$(BIN)/python -m raildamp.export.c_header c/include/raildamp.h c/tests/fmu/fmu_config.h
+
+docs-tables: $(STAMP)
+	$(BIN)/python -m raildamp.export.docs_table docs/tuning.md
 
 clean:
 	rm -rf $(VENV) reproduction .pytest_cache .hypothesis docs/_build .coverage

@@ -85,15 +85,19 @@ def test_c_library_and_fmu_state_machine_are_clean_under_asan_and_ubsan(tmp_path
 def test_the_header_s_ids_and_slots_are_generated_from_the_python_declarations(tmp_path,
                                                                             monkeypatch):
     from raildamp.control import _layout
-    from raildamp.export import c_header
+    from raildamp.export import c_header, fmu
 
     header = ROOT / "c" / "include" / "raildamp.h"
     assert c_header.header_block(header.read_text()) == c_header.generated_block(), \
         "c/include/raildamp.h is stale: run `make c-header`"
-    # a new slot in _layout reaches the header through the generator alone
+    config = ROOT / "c" / "tests" / "fmu" / "fmu_config.h"
+    assert config.read_text() == fmu.state_test_config(), \
+        "c/tests/fmu/fmu_config.h is stale: run `make c-header`"
+    # a new slot in _layout reaches the header through the generator alone (a declaration
+    # does the same end to end: tests/test_law_declarations.py)
     copy = tmp_path / "raildamp.h"
     copy.write_text(header.read_text())
-    monkeypatch.setattr(_layout, "P_NEW_GAIN", _layout.N_PACKED, raising=False)
+    monkeypatch.setattr(_layout, "_NAMED", [*_layout._NAMED, ("NEW_GAIN", _layout.N_PACKED)])
     monkeypatch.setattr(_layout, "N_PACKED", _layout.N_PACKED + 1)
     assert c_header.write_header(copy) is True
     text = copy.read_text()
@@ -196,19 +200,22 @@ def test_init_rejects_invalid_parameters_with_a_status(library):
     inst = ctypes.create_string_buffer(lib.rd_controller_size())
     base = controller_vector("new-sh-dv", PARAMS)
 
-    def status(law_id, **slots):
+    from raildamp.control import _layout as L
+
+    def status(law_id, slots=None):
         v = base.copy()
-        for slot, value in slots.items():
-            v[int(slot[1:])] = value
+        for slot, value in (slots or {}).items():
+            v[slot] = value
         return lib.rd_controller_init(inst, law_id, v.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
 
+    n_alpha, t_alpha = L.count_slot("alpha"), L.slot_of("alpha_thresholds_m_s")
     assert status(6) == 0
-    assert status(6, s0=6e4) == 5  # cmin > cmax
-    assert status(6, s0=math.nan) == 2
-    assert status(6, s5=0.0) == 4  # selector frequency
-    assert status(6, s8=0.0) == 6 and status(6, s8=9.0) == 6  # region count
-    assert status(6, s18=0.001) == 7  # alpha thresholds not increasing
-    assert status(8, s7=1.5) == 8  # hybrid weight
+    assert status(6, {L.P_CMIN: 6e4}) == 5  # cmin > cmax
+    assert status(6, {L.P_CMIN: math.nan}) == 2
+    assert status(6, {L.slot_of("fcn_hz"): 0.0}) == 4  # selector frequency
+    assert status(6, {n_alpha: 0.0}) == 6 and status(6, {n_alpha: 9.0}) == 6  # region count
+    assert status(6, {t_alpha + 1: 0.001}) == 7  # alpha thresholds not increasing
+    assert status(8, {L.slot_of("hybrid_weight"): 1.5}) == 8  # hybrid weight
     assert status(42) == 9
     # a failed init leaves an instance whose step refuses (RD_ERR_NOT_INITIALISED)
     lib.rd_controller_step.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]

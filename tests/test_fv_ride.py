@@ -260,7 +260,8 @@ def test_modal_skyhook_pure_lateral_equals_scalar_skyhook(v, rel):
     p = np.array([1e3, 5e4, cy, 9e4])
     c = np.zeros(2)
     modal_skyhook_damping(_measured(v, v, rel, rel), p, c)
-    from raildamp.control._layout import N_PACKED, P_CMAX, P_CMIN, P_CSKY
+    from raildamp.control._layout import N_PACKED, P_CMAX, P_CMIN
+    from raildamp.control.skyhook import P_CSKY
 
     ps = np.zeros(N_PACKED)
     ps[P_CMIN], ps[P_CMAX], ps[P_CSKY] = 1e3, 5e4, cy

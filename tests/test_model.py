@@ -66,7 +66,8 @@ def test_damper_limits_validated():
     (dict(beta=(1, 2, 3, 4, 5, 6, 7, 8, 9), beta_thresholds_m_s=tuple(range(1, 9))), "between 1 and 8"),
     (dict(alpha=(1, "x", 3, 4)), "must be a number"),
     (dict(hybrid_weight=1.5), r"\[0, 1\]"),
-    (dict(fc_hz=0.0), "fc_hz must be positive"),
+    (dict(fc_hz=0.0), r"fc_hz must lie in \(0, 500\] Hz \(a frequency of body motion"),
+    (dict(csky=-1.0), r"csky must lie in \[0, 1e\+12\] N·s/m \(a damping constant"),
 ])
 def test_law_parameters_validated(kwargs, message):
     with pytest.raises(ParameterError, match=message):

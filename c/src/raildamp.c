@@ -474,21 +474,21 @@ static int init_law(rd_controller *ctrl, int law_id, const double *packed)
     case RD_LAW_NEW_SH: {
         rd_new_sh_params p;
         p.cmin = cmin; p.cmax = cmax; p.csky = (rd_real)packed[RD_P_CSKY];
-        unpack_schedule(packed, RD_P_N_ALPHA, RD_P_ALPHA, RD_P_T, &p.alpha);
+        unpack_schedule(packed, RD_P_N_ALPHA, RD_P_ALPHA, RD_P_ALPHA_THRESHOLDS_M_S, &p.alpha);
         return rd_new_sh_init(&ctrl->u.new_sh, &p);
     }
     case RD_LAW_NEW_DV: {
         rd_new_dv_params p;
         p.cmin = cmin; p.cmax = cmax; p.ks = (rd_real)packed[RD_P_KS];
-        unpack_schedule(packed, RD_P_N_BETA, RD_P_BETA, RD_P_L, &p.beta);
+        unpack_schedule(packed, RD_P_N_BETA, RD_P_BETA, RD_P_BETA_THRESHOLDS_M_S, &p.beta);
         return rd_new_dv_init(&ctrl->u.new_dv, &p);
     }
     case RD_LAW_NEW_SH_DV: {
         rd_new_sh_dv_params p;
         p.cmin = cmin; p.cmax = cmax; p.csky = (rd_real)packed[RD_P_CSKY];
         p.ks = (rd_real)packed[RD_P_KS]; p.fcn_hz = (rd_real)packed[RD_P_SELECTOR_HZ];
-        unpack_schedule(packed, RD_P_N_ALPHA, RD_P_ALPHA, RD_P_T, &p.alpha);
-        unpack_schedule(packed, RD_P_N_BETA, RD_P_BETA, RD_P_L, &p.beta);
+        unpack_schedule(packed, RD_P_N_ALPHA, RD_P_ALPHA, RD_P_ALPHA_THRESHOLDS_M_S, &p.alpha);
+        unpack_schedule(packed, RD_P_N_BETA, RD_P_BETA, RD_P_BETA_THRESHOLDS_M_S, &p.beta);
         return rd_new_sh_dv_init(&ctrl->u.new_sh_dv, &p);
     }
     case RD_LAW_GH: {

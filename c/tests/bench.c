@@ -43,7 +43,7 @@ int main(int argc, char **argv)
     for (f = 1; f < argc; ++f) {
         FILE *fh = fopen(argv[f], "r");
         rd_controller ctrl;
-        double packed[40];
+        double packed[RD_N_PACKED];
         rd_vector_row row;
         int law_id = -1, n = 0, kind, k;
         char name[64];

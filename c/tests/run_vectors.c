@@ -28,7 +28,7 @@ static int run_file(const char *path)
     static char line[RD_LINE_MAX];
     FILE *fh = fopen(path, "r");
     rd_controller ctrl;
-    double packed[40];
+    double packed[RD_N_PACKED];
     rd_vector_row row;
     int law_id = -1, have = 0, kind, status, failures = 0, checked = 0, skipped = 0, lineno = 0;
     double worst = 0.0;

@@ -46,12 +46,14 @@ from .user import UserLaw as UserLaw
 from .vector import VectorLaw as VectorLaw
 from .modal_skyhook import MODAL_SKYHOOK as MODAL_SKYHOOK, ModalSkyhook as ModalSkyhook
 from .base import register_vector_law as _register_vector_law
+from ._layout import declared_parameters as declared_parameters, seal as _seal
 
 _register_vector_law(MODAL_SKYHOOK)
+_seal()  # every built-in law's parameters are declared: the packed layout is fixed
 
 # the public API (tests/test_docstrings.py: each name documented, each re-export listed)
 __all__ = [
     "PAPER_LAWS", "ControlLaw", "Law", "get_law", "list_laws", "list_vector_laws",
-    "pack_parameters", "UserLaw",
+    "pack_parameters", "declared_parameters", "UserLaw",
     "VectorLaw", "MODAL_SKYHOOK", "ModalSkyhook"
 ]

@@ -2,32 +2,177 @@
 
 A built-in law kernel has the signature ``c = law(d, vr, v_body, a_body, p)`` with
 ``d = y1 − y2`` [m], ``vr = ẏ1 − ẏ2`` [m/s], ``v_body = ẏ1`` [m/s], ``a_body = ÿ1`` [m/s²]
-(held from the end of the previous step) and ``p`` a float64 vector laid out as below.
-User laws receive the same first two entries (cmin, cmax) followed by their own values.
+(held from the end of the previous step) and ``p`` a float64 vector: the four inputs of
+:data:`INPUT_SLOTS`, then the slots each law's module gives its parameters with
+:func:`declare`, in the order of declaration. User laws receive the same first two entries
+(cmin, cmax) followed by their own values.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..parameters import MAX_REGIONS
 from .._jit import jit, rebind
+from ..declarations import Parameter
 
+#: Largest number of velocity regions a scheduled law (new SH, new DV) may have (the region
+#: search below is written out for it).
+MAX_REGIONS = 8
+
+# The inputs every law may read that other sections of the parameter set own (the damper's
+# limits, the vehicle's secondary suspension): the first four slots.
 P_CMIN = 0  #: N·s/m
 P_CMAX = 1  #: N·s/m
-P_CSKY = 2  #: N·s/m
-P_KS = 3  #: N/m, the vehicle's secondary stiffness (DV cancels this spring)
-P_CS = 4  #: N·s/m, passive damping
-P_OMEGA_SEL = 5  #: rad/s, selector frequency of a mixed law
-P_CGND = 6  #: N·s/m
-P_HYBRID_WEIGHT = 7  #: -, skyhook share of SH–GH
-P_N_ALPHA = 8  #: number of new-SH regions
-P_ALPHA = 9  #: MAX_REGIONS slots
-P_T = P_ALPHA + 8  #: MAX_REGIONS − 1 slots, m/s
-P_N_BETA = P_T + 7
-P_BETA = P_N_BETA + 1
-P_L = P_BETA + 8
-N_PACKED = P_L + 7
+P_KS = 2  #: N/m, the vehicle's secondary stiffness (DV cancels this spring)
+P_CS = 3  #: N·s/m, passive damping
+#: ``field: (section of the parameter set, slot)`` of each input.
+INPUT_SLOTS = {"cmin": ("damper", P_CMIN), "cmax": ("damper", P_CMAX),
+               "secondary_stiffness": ("vehicle", P_KS), "secondary_damping": ("vehicle", P_CS)}
+
+_DECLARED: dict[str, Parameter] = {}
+_SLOT: dict[str, int] = {}
+_SHARED: dict[str, int] = {}
+_NAMED: list[tuple[str, int]] = [("CMIN", P_CMIN), ("CMAX", P_CMAX), ("KS", P_KS), ("CS", P_CS)]
+_NEXT = len(_NAMED)  # the next free slot
+_SEALED = False
+#: Length of the packed vector: set by :func:`seal` once every built-in law is declared.
+N_PACKED: int
+
+
+def declare(parameter: Parameter) -> int:
+    """Declare a law's parameter and give it its slots of the packed vector.
+
+    Slots follow the order of declaration (the laws' modules are imported in law-id order):
+    a scalar takes one, a schedule's gains their count and then :data:`MAX_REGIONS` values,
+    its thresholds ``MAX_REGIONS − 1``; parameters naming one ``shared_slot`` (the mixed
+    laws' selector frequencies) share one slot, which each law fills with its own.
+
+    Parameters
+    ----------
+    parameter : Parameter
+        The declaration.
+
+    Returns
+    -------
+    int
+        The slot the kernels read (a schedule's first value; its count is one before).
+
+    Raises
+    ------
+    ValueError
+        The name is declared already, or the layout is sealed.
+    """
+    global _NEXT
+    name = parameter.name
+    if _SEALED:
+        raise ValueError(f"parameter {name!r} declared after the packed layout was sealed "
+                         "(a built-in law declares its parameters in its own module)")
+    if name in _DECLARED or name in INPUT_SLOTS:
+        raise ValueError(f"parameter {name!r} declared twice")
+    if parameter.kind != "scalar" and parameter.max_size != MAX_REGIONS:
+        raise ValueError(f"{name}: a schedule has max_size {MAX_REGIONS} (the region search)")
+    if parameter.shared_slot:
+        if parameter.shared_slot not in _SHARED:
+            _SHARED[parameter.shared_slot] = _NEXT
+            _NAMED.append((parameter.shared_slot.upper(), _NEXT))
+            _NEXT += 1
+        slot = _SHARED[parameter.shared_slot]
+    elif parameter.kind == "gains":
+        _NAMED.append(("N_" + name.upper(), _NEXT))
+        slot = _NEXT + 1
+        _NEXT += parameter.size
+    else:
+        slot = _NEXT
+        _NEXT += parameter.size
+    if not parameter.shared_slot:
+        _NAMED.append((name.upper(), slot))
+    _DECLARED[name] = parameter
+    _SLOT[name] = slot
+    return slot
+
+
+def seal() -> int:
+    """Fix the layout once the built-in laws are declared (``raildamp.control`` calls it).
+
+    Returns
+    -------
+    int
+        :data:`N_PACKED`.
+    """
+    global N_PACKED, _SEALED
+    _SEALED = True
+    N_PACKED = _NEXT
+    return N_PACKED
+
+
+def declared_parameters() -> dict[str, Parameter]:
+    """Every declared law parameter by name, in the order of declaration.
+
+    Returns
+    -------
+    dict of str to Parameter
+        The declarations.
+    """
+    return dict(_DECLARED)
+
+
+def slot_of(name: str) -> int:
+    """The slot of a declared parameter or an input (:data:`INPUT_SLOTS`).
+
+    Parameters
+    ----------
+    name : str
+        The field.
+
+    Returns
+    -------
+    int
+        Its slot (a schedule's first value).
+    """
+    if name in INPUT_SLOTS:
+        return INPUT_SLOTS[name][1]
+    return _SLOT[name]
+
+
+def count_slot(name: str) -> int:
+    """The slot holding the region count of the schedule ``name`` belongs to.
+
+    Parameters
+    ----------
+    name : str
+        A schedule's gains or thresholds.
+
+    Returns
+    -------
+    int
+        The count's slot (just before the gains).
+    """
+    parameter = _DECLARED[name]
+    gains = name if parameter.kind == "gains" else parameter.schedule
+    return _SLOT[gains] - 1
+
+
+def region_count_slots() -> tuple[int, ...]:
+    """The slots holding the region count of each schedule (``N_ALPHA``, ``N_BETA``).
+
+    Returns
+    -------
+    tuple of int
+        One slot per declared schedule.
+    """
+    return tuple(_SLOT[name] - 1 for name, p in _DECLARED.items() if p.kind == "gains")
+
+
+def named_slots() -> list[tuple[str, int]]:
+    """``(NAME, slot)`` of every named slot, in slot order: the inputs, each parameter
+    (``N_ALPHA`` and ``ALPHA`` for a schedule's gains), each shared slot (``SELECTOR``).
+
+    Returns
+    -------
+    list of (str, int)
+        What the C header's ``RD_P_*`` constants are made of.
+    """
+    return sorted(_NAMED, key=lambda item: (item[1], item[0]))
 
 
 @jit(forceinline=True)
@@ -119,9 +264,6 @@ def few_regions_variant(func, **replacements):
                 **replacements)
     return py if numba.config.DISABLE_JIT else jit(py, forceinline=True)
 
-assert MAX_REGIONS == 8, "region_gain is written out for 8 regions"
-
-
 def empty_packed() -> np.ndarray:
-    """A zeroed packed vector."""
+    """A zeroed packed vector (:data:`N_PACKED` slots)."""
     return np.zeros(N_PACKED)

@@ -7,15 +7,16 @@ its references. Laws register themselves at import (one module per law).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import Callable, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..errors import ParameterError, did_you_mean
-from ..parameters import MAX_REGIONS, ParameterSet
 from . import _layout as L
+
+if TYPE_CHECKING:  # the parameter set is built from this layer's declarations (one above)
+    from ..parameters import ParameterSet
 
 __all__ = ["Law", "ControlLaw", "register", "register_vector_law", "list_vector_laws", "get_law",
            "law_by_id", "list_laws", "pack_parameters", "PAPER_LAWS"]
@@ -69,8 +70,10 @@ class ControlLaw:
     kernel : callable
         Scalar numba kernel ``c = kernel(d, vr, v_body, a_body, p)``.
     parameters : tuple of str
-        Fields of :class:`~raildamp.parameters.LawParameters` the law reads (``cmin``,
-        ``cmax`` are always read).
+        The parameters the law reads: declared ones (:func:`~raildamp.control._layout.declare`,
+        in the module of the law that introduces them) and inputs of other sections
+        (``secondary_stiffness``, ``secondary_damping``); ``cmin`` and ``cmax`` are always
+        read.
     equation : str
         One-line statement of the law.
     references : tuple of str
@@ -137,9 +140,14 @@ class ControlLaw:
 
 
 def register(law: ControlLaw) -> ControlLaw:
-    """Add ``law`` to the registry (name and id must be new)."""
+    """Add ``law`` to the registry (name and id must be new, every parameter it reads
+    declared or an input)."""
     if law.name in _REGISTRY or any(l.law_id == law.law_id for l in _REGISTRY.values()):
         raise ValueError(f"law {law.name!r} (id {law.law_id}) registered twice")
+    known = set(L.declared_parameters()) | set(L.INPUT_SLOTS)
+    for name in law.parameters + ((law.selector,) if law.selector else ()):
+        if name not in known:
+            raise ValueError(f"law {law.name!r} reads {name!r}, which no module declares")
     _REGISTRY[law.name] = law
     _BY_ID[law.law_id] = law
     return law
@@ -245,31 +253,32 @@ def pack_parameters(law: ControlLaw, params: ParameterSet) -> np.ndarray:
         If a mixed law's selector frequency is not set (compute the crossover first, or
         give ``fc_hz``/``fcn_hz``).
     """
-    c, d, v = params.control, params.damper, params.vehicle
     p = L.empty_packed()
-    p[L.P_CMIN], p[L.P_CMAX] = d.cmin, d.cmax
-    p[L.P_CSKY], p[L.P_KS], p[L.P_CS] = c.csky, v.secondary_stiffness, v.secondary_damping
-    p[L.P_CGND], p[L.P_HYBRID_WEIGHT] = c.cgnd, c.hybrid_weight
-    if law.selector is not None:
-        f = getattr(c, law.selector)
-        if f is None:
+    for name, (section, slot) in L.INPUT_SLOTS.items():
+        p[slot] = getattr(getattr(params, section), name)
+    c = params.control
+    for name, declared in L.declared_parameters().items():
+        if declared.shared_slot and name not in law.parameters:
+            continue  # a shared slot holds the packed law's own parameter
+        value = getattr(c, name)
+        slot = L.slot_of(name)
+        if value is None:
+            if name != law.selector:
+                continue  # the law does not read it: its slot stays 0
             components = law.components or ("?", "?")  # a law with a selector has two
             raise ParameterError(
                 f"law {law.name!r} needs {law.selector} (its selector frequency); give it or "
                 f"let the sweep compute it from the crossover of {components[0]!r} and "
                 f"{components[1]!r}"
             )
-        p[L.P_OMEGA_SEL] = 2.0 * math.pi * f
-    assert len(c.alpha) <= MAX_REGIONS and len(c.beta) <= MAX_REGIONS
-    _pack_schedule(p, L.P_N_ALPHA, L.P_ALPHA, L.P_T, c.alpha, c.alpha_thresholds_m_s)
-    _pack_schedule(p, L.P_N_BETA, L.P_BETA, L.P_L, c.beta, c.beta_thresholds_m_s)
+        if declared.kind == "scalar":
+            p[slot] = value * declared.pack_scale
+        elif declared.kind == "gains":
+            # unused regions repeat the last gain behind +inf thresholds (_layout.region_gain)
+            p[slot - 1] = len(value)
+            p[slot:slot + declared.max_size] = value[-1]
+            p[slot:slot + len(value)] = value
+        else:
+            p[slot:slot + declared.max_size - 1] = np.inf
+            p[slot:slot + len(value)] = value
     return p
-
-
-def _pack_schedule(p, n_index, gains_index, thresholds_index, gains, thresholds) -> None:
-    # unused regions repeat the last gain behind +inf thresholds (see _layout.region_gain)
-    p[n_index] = len(gains)
-    p[gains_index:gains_index + MAX_REGIONS] = gains[-1]
-    p[gains_index:gains_index + len(gains)] = gains
-    p[thresholds_index:thresholds_index + MAX_REGIONS - 1] = np.inf
-    p[thresholds_index:thresholds_index + len(thresholds)] = thresholds

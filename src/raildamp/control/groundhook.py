@@ -1,8 +1,15 @@
 """Groundhook (GH) control, continuous form."""
 
 from .._jit import jit
-from ._layout import P_CGND, P_CMAX, P_CMIN, clip
+from ..declarations import Parameter, TuneBounds
+from ._layout import P_CMAX, P_CMIN, clip, declare
 from .base import ControlLaw, register
+
+P_CGND = declare(Parameter(
+    "cgnd", "N·s/m", 50000.0, "groundhook constant",
+    low=0.0, high=1e12, reason="a damping constant: 0 leaves the damper at cmin; above "
+    "1e12 N·s/m the kernels' products lose every digit",
+    tune=TuneBounds("log", 1.0e3, 2.0e5), source="raildamp: the paper's csky"))
 
 
 @jit(forceinline=True)

@@ -1,8 +1,16 @@
 """Hybrid skyhook–groundhook (SH–GH) control (Goncalves & Ahmadian 2003)."""
 
 from .._jit import jit
-from ._layout import P_CMAX, P_CMIN, P_CSKY, P_HYBRID_WEIGHT, clip
+from ..declarations import Parameter, TuneBounds
+from ._layout import P_CMAX, P_CMIN, clip, declare
 from .base import ControlLaw, register
+from .skyhook import P_CSKY
+
+P_HYBRID_WEIGHT = declare(Parameter(
+    "hybrid_weight", "-", 0.5, "skyhook share of the hybrid SH–GH law",
+    low=0.0, high=1.0, reason="a share of the blend: 0 is groundhook, 1 skyhook",
+    tune=TuneBounds("linear", 0.0, 1.0),
+    source="Goncalves & Ahmadian (2003): an even blend"))
 
 
 @jit(forceinline=True)

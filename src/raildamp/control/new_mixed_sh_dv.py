@@ -1,13 +1,26 @@
 """New mixed SH–DV control (paper Eq. 11): the selector of Eq. 6 over the new laws."""
 
+import math
+
 from .._jit import jit
-from ._layout import (P_ALPHA, P_BETA, P_CMAX, P_CMIN, P_CSKY, P_KS, P_L, P_OMEGA_SEL, P_T,
+from ..declarations import Parameter, TuneBounds
+from ._layout import (P_CMAX, P_CMIN, P_KS, declare,
                       few_regions_variant, ratio_or_cmin, scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_terms
-from .new_displacement_velocity import new_dv_damping
-from .new_skyhook import new_skyhook_damping
-from .skyhook import skyhook_terms
+from .new_displacement_velocity import P_BETA, P_BETA_THRESHOLDS, new_dv_damping
+from .new_skyhook import P_ALPHA, P_ALPHA_THRESHOLDS, new_skyhook_damping
+from .skyhook import P_CSKY, skyhook_terms
+
+#: The selector's slot, 2π·fcn [rad/s] (shared with the other mixed laws' selectors).
+P_OMEGA_SEL = declare(Parameter(
+    "fcn_hz", "Hz", None, "selector frequency of new mixed SH–DV",
+    low=0.0, low_open=True, high=500.0, reason="a frequency of body motion: positive, and "
+    "at most the Nyquist frequency of the 1 kHz control rate",
+    none_means="crossover",
+    shared_slot="omega_sel", pack_scale=2.0 * math.pi,
+    tune=TuneBounds("log", 0.5, 10.0),
+    source="the crossover of the new SH and new DV transmissibility curves (docs/readings.md)"))
 
 
 @jit(forceinline=True)
@@ -43,9 +56,9 @@ def new_sh_dv_damping(d, vr, v_body, a_body, p):
     # pick the component's numerator and condition, then divide once (the same value as
     # evaluating new SH and new DV and picking one of them)
     speed = abs(v_body)
-    num_sh, on_sh = skyhook_terms(scaled_region_gain(speed, p, P_ALPHA, P_T, p[P_CSKY]), vr,
+    num_sh, on_sh = skyhook_terms(scaled_region_gain(speed, p, P_ALPHA, P_ALPHA_THRESHOLDS, p[P_CSKY]), vr,
                                   v_body)  # α·csky
-    num_dv, on_dv = dv_terms(scaled_region_gain(speed, p, P_BETA, P_L, p[P_KS]), d, vr)  # β·ks
+    num_dv, on_dv = dv_terms(scaled_region_gain(speed, p, P_BETA, P_BETA_THRESHOLDS, p[P_KS]), d, vr)  # β·ks
     numerator = num_sh if sh else num_dv
     on = on_sh if sh else on_dv
     return ratio_or_cmin(numerator, vr, on, p[P_CMIN], p[P_CMAX])

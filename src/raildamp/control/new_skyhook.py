@@ -1,10 +1,25 @@
 """New skyhook control with velocity-region contribution coefficients (paper Eq. 7–8)."""
 
 from .._jit import jit
-from ._layout import (P_ALPHA, P_CMAX, P_CMIN, P_CSKY, P_T, few_regions_variant,
+from ..declarations import Parameter, TuneBounds
+from ._layout import (MAX_REGIONS, P_CMAX, P_CMIN, declare, few_regions_variant,
                       scaled_region_gain)
 from .base import ControlLaw, register
-from .skyhook import skyhook_gain
+from .skyhook import P_CSKY, skyhook_gain
+
+P_ALPHA = declare(Parameter(
+    "alpha", "-", (1.0, 3.0, 6.0, 8.0),
+    "contribution coefficient, the factor on csky in each velocity region",
+    low=0.0, low_open=True, high=1e6, reason="a factor on csky: positive",
+    kind="gains", schedule="alpha_thresholds_m_s", max_size=MAX_REGIONS,
+    tune=TuneBounds("gains", 1.0, 16.0),
+    source="raildamp's reading of Shiao & Huynh (2024), Eq. 8 (docs/readings.md)"))
+P_ALPHA_THRESHOLDS = declare(Parameter(
+    "alpha_thresholds_m_s", "m/s", (0.0075, 0.025, 0.1), "carbody speeds |ẏ1| between the alpha regions",
+    low=0.0, low_open=True, high=100.0, reason="a lateral carbody speed: positive, and far "
+    "below 100 m/s", kind="thresholds", schedule="alpha", max_size=MAX_REGIONS,
+    tune=TuneBounds("thresholds", 1.0e-4, 0.5),
+    source="raildamp's reading of Shiao & Huynh (2024), Eq. 8 (docs/readings.md)"))
 
 
 @jit(forceinline=True)
@@ -25,7 +40,7 @@ def new_skyhook_damping(d, vr, v_body, a_body, p):
     ----------
     .. [1] Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Eq. 7–8 and Fig. 2.
     """
-    gain = scaled_region_gain(abs(v_body), p, P_ALPHA, P_T, p[P_CSKY])  # α·csky
+    gain = scaled_region_gain(abs(v_body), p, P_ALPHA, P_ALPHA_THRESHOLDS, p[P_CSKY])  # α·csky
     return skyhook_gain(gain, vr, v_body, p[P_CMIN], p[P_CMAX])
 
 

@@ -1,8 +1,16 @@
 """Skyhook (SH) control, continuous form (paper Eq. 4)."""
 
 from .._jit import jit
-from ._layout import P_CMAX, P_CMIN, P_CSKY, ratio_or_cmin
+from ..declarations import Parameter, TuneBounds
+from ._layout import P_CMAX, P_CMIN, declare, ratio_or_cmin
 from .base import ControlLaw, register
+
+#: Slot of the skyhook constant (read by every law with a skyhook part).
+P_CSKY = declare(Parameter(
+    "csky", "N·s/m", 50000.0, "skyhook constant (the gain of every skyhook part)",
+    low=0.0, high=1e12, reason="a damping constant: 0 leaves the damper at cmin; above "
+    "1e12 N·s/m the kernels' products lose every digit",
+    tune=TuneBounds("log", 5.0e3, 2.0e5), source="Shiao & Huynh (2024), Table 1"))
 
 
 @jit(forceinline=True)

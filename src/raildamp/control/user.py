@@ -17,12 +17,14 @@ energy. The engine is specialised once per user law (compiled in-process, not ca
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from ..errors import ParameterError
-from ..parameters import ParameterSet
+
+if TYPE_CHECKING:  # the parameter set is built from this layer's declarations (one above)
+    from ..parameters import ParameterSet
 
 __all__ = ["UserLaw"]
 

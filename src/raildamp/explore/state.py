@@ -9,12 +9,12 @@ reproduces the view; :meth:`ExploreState.parameters` is the
 :class:`~raildamp.parameters.ParameterSet` the engine runs.
 
 The sliders' ranges are derived here, in one place (:func:`parameter_controls`): the laws
-declare which fields they read (:attr:`ControlLaw.parameters`) and the parameter set
-declares each field's unit (:data:`~raildamp.parameters.sets.PARAMETER_UNITS`) and, for the
-vehicle and damper limits, a validity range far wider than a vehicle's
-(:data:`~raildamp.parameters.sets.PARAMETER_RANGES`); no law declares a tuning range, so a
-slider spans ``default/4 ... 4·default`` (from 0 for the fields that may be zero, ``[0, 1]``
-for the hybrid weight), clipped to the declared validity range.
+say which fields they read (:attr:`ControlLaw.parameters`) and declare each of their own
+with its unit and valid range (:func:`raildamp.control.declared_parameters`); the vehicle
+and damper limits have a unit (:data:`~raildamp.parameters.sets.PARAMETER_UNITS`) and a
+validity range far wider than a vehicle's (:data:`~raildamp.parameters.sets.PARAMETER_RANGES`).
+A slider spans ``default/4 ... 4·default`` (from 0 for a field whose range starts at 0),
+clipped to the valid range.
 """
 
 from __future__ import annotations
@@ -48,10 +48,9 @@ DAMPERS = tuple(damper.name for damper in list_dampers())
 SENSOR_CHAINS = tuple(chain.name for chain in list_sensors())
 EVALUATIONS = ("stage", "sampled")
 
-#: Fields whose validator accepts 0 (a slider then starts at 0).
-_MAY_BE_ZERO = frozenset({"csky", "cgnd", "cmin", "secondary_damping"})
-#: Fields with a bounded domain of their own (validated in LawParameters).
-_DOMAIN = {"hybrid_weight": (0.0, 1.0)}
+#: Vehicle and damper-limit fields whose validator accepts 0 (a slider then starts at 0;
+#: the laws' own fields say so in their declared range).
+_MAY_BE_ZERO = frozenset({"cmin", "secondary_damping"})
 #: Slider resolution: this many steps over a range.
 _SLIDER_STEPS = 400
 #: The damper limits: read by every semi-active law (ControlLaw: "cmin, cmax are always read").
@@ -131,16 +130,19 @@ class ParameterControl:
 
 def _derived_range(name: str, values: tuple[float, ...]) -> tuple[float, float]:
     """The one rule for a slider's range (module docstring)."""
+    from ..control import declared_parameters
     from ..parameters.sets import PARAMETER_RANGES
 
-    if name in _DOMAIN:
-        return _DOMAIN[name]
-    low = 0.0 if name in _MAY_BE_ZERO else min(values) / 4.0
+    declared = declared_parameters().get(name)
+    if declared is not None:
+        may_be_zero = declared.low == 0.0 and not declared.low_open
+        valid = (declared.low, declared.high)
+    else:
+        may_be_zero = name in _MAY_BE_ZERO
+        valid = PARAMETER_RANGES[name]
+    low = 0.0 if may_be_zero else min(values) / 4.0
     high = max(values) * 4.0
-    if name in PARAMETER_RANGES:
-        lo, hi = PARAMETER_RANGES[name]
-        low, high = max(low, lo), min(high, hi)
-    return float(low), float(high)
+    return float(max(low, valid[0])), float(min(high, valid[1]))
 
 
 def _default_values():

@@ -1,9 +1,11 @@
 """A law's parameters as the C library's flat vector, and as named FMU parameters.
 
 The C library (``c/include/raildamp.h``, ``rd_controller_init``) reads raildamp's packed
-layout (``raildamp.control._layout``) with one change: slot 5 holds the selector frequency
-in Hz, where the Python kernels read ``2π·f`` [rad/s]. The C init computes ``2.0·π·f`` as
-:func:`~raildamp.control.pack_parameters` does, so the products are the same doubles.
+layout (``raildamp.control._layout``) with one change: a parameter packed scaled (the
+selector frequency, ``pack_scale = 2π``) is given as declared, in Hz, where the Python
+kernels read ``2π·f`` [rad/s]. The C init computes ``2.0·π·f`` as
+:func:`~raildamp.control.pack_parameters` does, so the products are the same doubles. The
+FMU's parameters, their units and descriptions come from the laws' declarations.
 """
 
 from __future__ import annotations
@@ -14,11 +16,11 @@ import numpy as np
 
 from ..control import _layout as L
 from ..control import get_law, list_laws, pack_parameters
-from ..control.base import ControlLaw, selector_frequency_hz
+from ..control.base import ControlLaw
 from ..errors import ParameterError
 from ..parameters import ParameterSet
 
-__all__ = ["controller_vector", "fmu_parameters", "FmuParameter", "c_library_law"]
+__all__ = ["controller_vector", "fmu_parameters", "fmu_unit", "FmuParameter", "c_library_law"]
 
 
 def c_library_law(law: ControlLaw | str) -> ControlLaw:
@@ -50,7 +52,8 @@ def c_library_law(law: ControlLaw | str) -> ControlLaw:
 
 
 def controller_vector(law: ControlLaw | str, params: ParameterSet) -> np.ndarray:
-    """``pack_parameters(law, params)`` with the selector frequency [Hz] in slot 5.
+    """``pack_parameters(law, params)`` with each scaled parameter as declared (the selector
+    frequency in Hz, not rad/s).
 
     Parameters
     ----------
@@ -73,8 +76,10 @@ def controller_vector(law: ControlLaw | str, params: ParameterSet) -> np.ndarray
     """
     law = c_library_law(law)
     vector = pack_parameters(law, params)
-    f_hz = selector_frequency_hz(law, params)
-    vector[L.P_OMEGA_SEL] = 0.0 if f_hz is None else f_hz
+    for name, declared in L.declared_parameters().items():
+        if declared.pack_scale != 1.0 and name in law.parameters:
+            value = getattr(params.control, name)
+            vector[L.slot_of(name)] = 0.0 if value is None else value
     return vector
 
 
@@ -88,18 +93,34 @@ class FmuParameter:
     description: str
 
 
-_SCALARS = {
-    "cmin": (L.P_CMIN, "N.s/m", "damping coefficient with no field applied"),
-    "cmax": (L.P_CMAX, "N.s/m", "damping coefficient at full field"),
-    "csky": (L.P_CSKY, "N.s/m", "skyhook constant"),
-    "secondary_stiffness": (L.P_KS, "N/m", "secondary lateral stiffness ks"),
-    "secondary_damping": (L.P_CS, "N.s/m", "passive secondary damping cs"),
-    "cgnd": (L.P_CGND, "N.s/m", "groundhook constant"),
-    "hybrid_weight": (L.P_HYBRID_WEIGHT, "1", "skyhook share of the hybrid SH-GH law"),
-    "fc_hz": (L.P_OMEGA_SEL, "Hz", "selector frequency of mixed SH-DV"),
-    "fcn_hz": (L.P_OMEGA_SEL, "Hz", "selector frequency of new mixed SH-DV"),
-    "fsa_hz": (L.P_OMEGA_SEL, "Hz", "selector frequency of mixed SH-ADD"),
+#: The inputs' FMU units and descriptions (the laws' own come from their declarations).
+_INPUTS = {
+    "cmin": ("N.s/m", "damping coefficient with no field applied"),
+    "cmax": ("N.s/m", "damping coefficient at full field"),
+    "secondary_stiffness": ("N/m", "secondary lateral stiffness ks"),
+    "secondary_damping": ("N.s/m", "passive secondary damping cs"),
 }
+
+
+def fmu_unit(unit: str) -> str:
+    """A declared SI unit as an FMU writes it: ASCII (``N.s/m``), ``1`` for dimensionless.
+
+    Parameters
+    ----------
+    unit : str
+        The declared unit (``N·s/m``, ``-``).
+
+    Returns
+    -------
+    str
+        The FMU's unit.
+    """
+    return "1" if unit == "-" else unit.replace("·", ".")
+
+
+def _ascii(text: str) -> str:
+    """A description as the FMU's (ASCII) modelDescription writes it."""
+    return text.replace("–", "-").replace("·", ".").replace("|ẏ1|", "|v_body|")
 
 
 def fmu_parameters(law: ControlLaw | str, vector: np.ndarray) -> list[FmuParameter]:
@@ -121,23 +142,28 @@ def fmu_parameters(law: ControlLaw | str, vector: np.ndarray) -> list[FmuParamet
     """
     law = get_law(law)
     names = (["cmin", "cmax"] if law.semi_active else []) + list(law.parameters)
+    declared = L.declared_parameters()
     out: list[FmuParameter] = []
     for name in names:
-        if name in _SCALARS:
-            slot, unit, text = _SCALARS[name]
-            out.append(FmuParameter(name, slot, unit, text))
-        elif name in ("alpha", "beta"):
-            n_slot, g_slot = (L.P_N_ALPHA, L.P_ALPHA) if name == "alpha" else (L.P_N_BETA, L.P_BETA)
-            for i in range(int(vector[n_slot])):
-                out.append(FmuParameter(f"{name}_{i + 1}", g_slot + i, "1",
+        if name in _INPUTS:
+            unit, text = _INPUTS[name]
+            out.append(FmuParameter(name, L.slot_of(name), unit, text))
+            continue
+        p = declared[name]
+        slot = L.slot_of(name)
+        if p.kind == "scalar":
+            out.append(FmuParameter(name, slot, fmu_unit(p.unit), _ascii(p.description)))
+            continue
+        schedule = name if p.kind == "gains" else p.schedule
+        regions = int(vector[L.count_slot(name)])
+        if p.kind == "gains":
+            for i in range(regions):
+                out.append(FmuParameter(f"{name}_{i + 1}", slot + i, fmu_unit(p.unit),
                                         f"{name} gain of velocity region {i + 1}"))
-        elif name in ("alpha_thresholds_m_s", "beta_thresholds_m_s"):
-            schedule = name.split("_")[0]
-            n_slot, t_slot = (L.P_N_ALPHA, L.P_T) if schedule == "alpha" else (L.P_N_BETA, L.P_L)
-            for i in range(int(vector[n_slot]) - 1):
-                out.append(FmuParameter(f"{schedule}_threshold_{i + 1}", t_slot + i, "m/s",
+        else:
+            for i in range(regions - 1):
+                out.append(FmuParameter(f"{schedule}_threshold_{i + 1}", slot + i,
+                                        fmu_unit(p.unit),
                                         f"carbody speed between {schedule} regions {i + 1} "
                                         f"and {i + 2}"))
-        else:  # pragma: no cover - a new law parameter needs a line above
-            raise AssertionError(f"no FMU mapping for parameter {name!r}")
     return out

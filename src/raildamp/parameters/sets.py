@@ -1,7 +1,9 @@
 """Validated, immutable parameter sets in SI units.
 
 The default set is the paper's (Shiao & Huynh 2024, Table 1, with the readings of the
-project's spec for the values the paper leaves open). Every field is stored in SI units:
+project's spec for the values the paper leaves open). The laws' fields
+(:class:`LawParameters`) are made from the declarations in the laws' modules
+(:mod:`raildamp.control`). Every field is stored in SI units:
 kg, N/m, N·s/m, m/s, Hz. Use :func:`dataclasses.replace` (or :meth:`ParameterSet.replace`)
 to derive variants; construction validates.
 """
@@ -9,10 +11,11 @@ to derive variants; construction validates.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
+from ..control._layout import MAX_REGIONS, declared_parameters
+from ..declarations import check_schedule, number
 from ..errors import ParameterError
 from .full_vehicle import FullVehicleParameters, builtin_full_vehicle
 from .parts import build_part
@@ -30,17 +33,13 @@ __all__ = [
     "MAX_REGIONS",
 ]
 
-#: SI unit of every parameter field, for labels and tables ("-": dimensionless).
+#: SI unit of every parameter field, for labels and tables ("-": dimensionless); the laws'
+#: come from their declarations.
 PARAMETER_UNITS = {
     "carbody_mass": "kg", "bogie_mass": "kg", "secondary_stiffness": "N/m",
     "secondary_damping": "N·s/m", "primary_stiffness": "N/m", "cmin": "N·s/m",
-    "cmax": "N·s/m", "csky": "N·s/m", "alpha": "-", "alpha_thresholds_m_s": "m/s",
-    "beta": "-", "beta_thresholds_m_s": "m/s", "fc_hz": "Hz", "fcn_hz": "Hz",
-    "cgnd": "N·s/m", "hybrid_weight": "-", "fsa_hz": "Hz",
+    "cmax": "N·s/m", **{name: p.unit for name, p in declared_parameters().items()},
 }
-
-#: Largest number of velocity regions a scheduled law (new SH, new DV) may have.
-MAX_REGIONS = 8
 
 #: The range ``[low, high]`` of each vehicle and damper-limit value (units as
 #: :data:`PARAMETER_UNITS`). Far wider than any railway vehicle's (a quarter carbody is
@@ -54,14 +53,14 @@ PARAMETER_RANGES = {
 
 
 def _positive(name: str, value: float) -> float:
-    value = _number(name, value)
+    value = number(name, value)
     if not value > 0.0:
         raise ParameterError(f"{name} must be positive, got {value!r}")
     return value
 
 
 def _non_negative(name: str, value: float) -> float:
-    value = _number(name, value)
+    value = number(name, value)
     if value < 0.0:
         raise ParameterError(f"{name} must be non-negative, got {value!r}")
     return value
@@ -79,51 +78,6 @@ def _in_range(name: str, value: float) -> float:
 def _plain_list(v: tuple) -> list:
     """A tuple (of numbers or tuples) as lists."""
     return [_plain_list(x) if isinstance(x, tuple) else x for x in v]
-
-
-def _number(name: str, value: Any) -> float:
-    if isinstance(value, bool):  # true is not 1 kg
-        raise ParameterError(f"{name} must be a number, got {str(value).lower()} (a boolean)")
-    if not isinstance(value, (int, float)):
-        try:
-            value = float(value)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{name} must be a number, got {value!r}") from None
-    value = float(value)
-    if not math.isfinite(value):
-        raise ParameterError(f"{name} must be finite, got {value!r}")
-    return value
-
-
-def _tuple(name: str, values: Any) -> tuple[float, ...]:
-    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
-        raise ParameterError(f"{name} must be a list of numbers, got {values!r}")
-    return tuple(_number(f"{name}[{i}]", v) for i, v in enumerate(values))
-
-
-def _schedule(gains_name: str, gains: Any, thresholds_name: str, thresholds: Any):
-    gains_t = _tuple(gains_name, gains)
-    thresholds_t = _tuple(thresholds_name, thresholds)
-    if not 1 <= len(gains_t) <= MAX_REGIONS:
-        raise ParameterError(
-            f"{gains_name} must have between 1 and {MAX_REGIONS} values, got {len(gains_t)}"
-        )
-    if len(thresholds_t) != len(gains_t) - 1:
-        raise ParameterError(
-            f"{thresholds_name} must have one value fewer than {gains_name} "
-            f"({len(gains_t) - 1}), got {len(thresholds_t)}"
-        )
-    for i, t in enumerate(thresholds_t):
-        if not t > 0.0:
-            raise ParameterError(f"{thresholds_name}[{i}] must be positive, got {t!r} m/s")
-    if any(b <= a for a, b in zip(thresholds_t, thresholds_t[1:])):
-        raise ParameterError(
-            f"{thresholds_name} must be strictly increasing, got {list(thresholds_t)}"
-        )
-    for i, g in enumerate(gains_t):
-        if not g > 0.0:
-            raise ParameterError(f"{gains_name}[{i}] must be positive, got {g!r}")
-    return gains_t, thresholds_t
 
 
 @dataclass(frozen=True)
@@ -274,61 +228,48 @@ class SensorSpec(_PartSpec):
         return build_part("sensors", self.model, **dict(self.options))
 
 
-@dataclass(frozen=True)
-class LawParameters:
-    """Parameters of the control-law family, SI units.
+def _law_parameters_post_init(self) -> None:
+    """Validate each declared field (range, reason) and each schedule (sizes, order)."""
+    declared = declared_parameters()
+    for name, parameter in declared.items():
+        object.__setattr__(self, name, parameter.validate(getattr(self, name)))
+    for name, parameter in declared.items():
+        if parameter.kind == "gains":
+            check_schedule(parameter, getattr(self, name), declared[parameter.schedule],
+                           getattr(self, parameter.schedule))
 
-    Parameters
-    ----------
-    csky : float
-        Skyhook constant [N·s/m] (paper: 50000). Also the gain of the SH part of SH–GH.
-    alpha, alpha_thresholds_m_s : tuple of float
-        New SH contribution coefficients (one per region) and the carbody-speed thresholds
-        between regions [m/s]; spec defaults (1, 3, 6, 8) and (0.0075, 0.025, 0.1).
-    beta, beta_thresholds_m_s : tuple of float
-        New DV coefficients and thresholds [m/s]; spec defaults (1, 1.25, 1.5, 1.75, 2) and
-        (0.0075, 0.025, 0.05, 0.1).
-    fc_hz, fcn_hz : float or None
-        Selector frequencies of the mixed SH–DV and new mixed SH–DV laws [Hz]; ``None``
-        means "compute from the crossover of the component laws' transmissibility curves".
-    cgnd : float
-        Groundhook constant [N·s/m].
-    hybrid_weight : float
-        Weight of the skyhook part in the hybrid SH–GH law, in [0, 1].
-    fsa_hz : float
-        Selector frequency of the mixed SH–ADD law [Hz] (its alpha / 2π).
-    """
 
-    csky: float = 50000.0
-    alpha: tuple[float, ...] = (1.0, 3.0, 6.0, 8.0)
-    alpha_thresholds_m_s: tuple[float, ...] = (0.0075, 0.025, 0.1)
-    beta: tuple[float, ...] = (1.0, 1.25, 1.5, 1.75, 2.0)
-    beta_thresholds_m_s: tuple[float, ...] = (0.0075, 0.025, 0.05, 0.1)
-    fc_hz: float | None = None
-    fcn_hz: float | None = None
-    cgnd: float = 50000.0
-    hybrid_weight: float = 0.5
-    fsa_hz: float = 2.0
+def _law_parameters_doc() -> str:
+    """The class docstring, one entry per declared field (numpydoc)."""
+    lines = ["Parameters of the control-law family, SI units.", "",
+             "Made from the declarations in the laws' modules (``raildamp laws`` lists them",
+             "with their laws, ranges and sources).", "", "Parameters", "----------"]
+    for name, p in declared_parameters().items():
+        kind = "float" if p.kind == "scalar" else "tuple of float"
+        lines.append(f"{name} : {kind}{' or None' if p.none_means else ''}")
+        text = f"{p.description[0].upper()}{p.description[1:]} [{p.unit}], in {p.range_text}"
+        default = "None" if p.default is None else repr(p.default)
+        lines.append(f"    {text}; default {default}"
+                     + (f" (None: the {p.none_means})." if p.none_means else "."))
+    return "\n".join(lines) + "\n"
 
-    def __post_init__(self) -> None:
-        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
-        set_("csky", _non_negative("csky", self.csky))
-        set_("cgnd", _non_negative("cgnd", self.cgnd))
-        a, t = _schedule("alpha", self.alpha, "alpha_thresholds_m_s", self.alpha_thresholds_m_s)
-        set_("alpha", a)
-        set_("alpha_thresholds_m_s", t)
-        b, l_ = _schedule("beta", self.beta, "beta_thresholds_m_s", self.beta_thresholds_m_s)
-        set_("beta", b)
-        set_("beta_thresholds_m_s", l_)
-        for name in ("fc_hz", "fcn_hz"):
-            value = getattr(self, name)
-            if value is not None:
-                set_(name, _positive(name, value))
-        set_("fsa_hz", _positive("fsa_hz", self.fsa_hz))
-        w = _number("hybrid_weight", self.hybrid_weight)
-        if not 0.0 <= w <= 1.0:
-            raise ParameterError(f"hybrid_weight must lie in [0, 1], got {w!r}")
-        set_("hybrid_weight", w)
+
+if TYPE_CHECKING:
+    class LawParameters:
+        """Parameters of the control-law family (made at import from the declarations)."""
+
+        __dataclass_fields__: ClassVar[dict[str, Any]]
+
+        def __init__(self, **values: Any) -> None: ...
+
+        def __getattr__(self, name: str) -> Any: ...
+else:
+    LawParameters = dataclasses.make_dataclass(
+        "LawParameters",
+        [(name, Any, field(default=p.default)) for name, p in declared_parameters().items()],
+        frozen=True, namespace={"__post_init__": _law_parameters_post_init,
+                                "__doc__": _law_parameters_doc(), "__module__": __name__},
+    )
 
 
 @dataclass(frozen=True)

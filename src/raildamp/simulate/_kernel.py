@@ -54,7 +54,7 @@ from numba import types as nbtypes
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from ..control._layout import FEW_REGIONS, N_PACKED, P_N_ALPHA, P_N_BETA
+from ..control._layout import FEW_REGIONS, N_PACKED, region_count_slots
 from ..control.base import law_by_id
 from ..control.dispatch import law_of_row
 from ..excitation.base import EXC_CHIRP, EXC_SAMPLED, EXC_SINE
@@ -703,9 +703,10 @@ def block_kernel(law_id: int, width: int = LANES, regions: int = FEW_REGIONS,
 def regions_of(p) -> int:
     """The number of velocity regions a controller's packed parameters use (the larger of
     its two schedules)."""
-    if p.shape[0] <= max(P_N_ALPHA, P_N_BETA):  # a user law's vector
+    slots = region_count_slots()
+    if p.shape[0] <= max(slots):  # a user law's vector
         return 0
-    return int(max(p[P_N_ALPHA], p[P_N_BETA]))
+    return int(max(p[slot] for slot in slots))
 
 
 def _cost_ns(law_id: int) -> float:

@@ -49,7 +49,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from .._io import atomic_path, atomic_write_bytes, atomic_write_text
-from ..control import get_law
+from ..control import declared_parameters, get_law
 from ..errors import ConfigError, ParameterError, SimulationError, did_you_mean
 from ..parameters import ParameterSet
 from .objectives import DIVERGED_PENALTY, simulation_settings
@@ -66,20 +66,15 @@ LOCK_NAME = "tune.lock"
 _FORMAT = 3
 _MAX_SEED = 2 ** 32 - 1  # numpy.random.RandomState, which CMA-ES draws from
 
-#: Tunable LawParameters fields: (kind, lower, upper) in SI units, in search-space order.
+#: Tunable LawParameters fields: (kind, lower, upper) in SI units, in search-space order:
+#: the ``tune`` bounds of the laws' parameter declarations, in the order of declaration.
 DEFAULT_BOUNDS: dict[str, tuple[str, float, float]] = {
-    "csky": ("log", 5.0e3, 2.0e5),
-    "cgnd": ("log", 1.0e3, 2.0e5),
-    "hybrid_weight": ("linear", 0.0, 1.0),
-    "alpha": ("gains", 1.0, 16.0),
-    "alpha_thresholds_m_s": ("thresholds", 1.0e-4, 0.5),
-    "beta": ("gains", 1.0, 4.0),
-    "beta_thresholds_m_s": ("thresholds", 1.0e-4, 0.5),
-    "fc_hz": ("log", 0.5, 10.0),
-    "fcn_hz": ("log", 0.5, 10.0),
-    "fsa_hz": ("log", 0.3, 10.0),
+    name: (p.tune.scale, p.tune.low, p.tune.high)
+    for name, p in declared_parameters().items() if p.tune is not None
 }
-_THRESHOLDS = {"alpha": "alpha_thresholds_m_s", "beta": "beta_thresholds_m_s"}
+#: A schedule's gains and their thresholds (tuned with ``tune_thresholds``).
+_THRESHOLDS = {name: p.schedule for name, p in declared_parameters().items()
+               if p.kind == "gains"}
 
 
 # -- search space --------------------------------------------------------------------------
@@ -107,8 +102,10 @@ class Variable:
         if self.kind == "gains" and lo < 1.0:
             raise ParameterError(f"the gains {self.name} must stay >= 1 (the paper's "
                                  f"condition); lower bound {lo!r} < 1")
-        if self.name == "hybrid_weight" and not (0.0 <= lo and hi <= 1.0):
-            raise ParameterError("hybrid_weight bounds must lie in [0, 1]")
+        declared = declared_parameters().get(self.name)
+        if declared is not None and not (declared.low <= lo and hi <= declared.high):
+            raise ParameterError(f"{self.name} bounds must lie in {declared.range_text} "
+                                 f"({declared.reason})")
 
     @property
     def scalar(self) -> bool:
