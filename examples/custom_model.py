@@ -11,11 +11,15 @@ rolling at speed ``V``, ``c_w ≈ 2·f22/V`` for a lateral creep coefficient ``f
 
 with ``F`` the semi-active secondary damper's force (the law runs on it, from the
 carbody above). Carbody, bogie, secondary and primary stiffness come from the parameter
-set (the paper's Table 1 by default); the wheelset's values are stated assumptions.
+set (the paper's Table 1 by default); the model declares its own four parameters (the
+wheelset's, with stated assumptions as defaults), which a TOML file's ``[vehicle]`` sets
+(``examples/custom_model.toml``). Its linear form is derived from ``accelerations``.
 
 Run it::
 
     python examples/custom_model.py                              # a short sweep
+    raildamp models --model-file examples/custom_model.py --params carbody-bogie-wheelset
+    raildamp info --model-file examples/custom_model.py --params examples/custom_model.toml
     raildamp sweep --model-file examples/custom_model.py --model carbody-bogie-wheelset \\
         --law sh --law new-sh --fmin 0.5 --fmax 20 --count 40
 """
@@ -26,16 +30,10 @@ import numba
 import numpy as np
 
 import raildamp as rd
-from raildamp.models import DamperSite, LinearModel, Signal, TrackInput, VehicleModel
+from raildamp.declarations import Parameter
+from raildamp.models import DamperSite, Signal, TrackInput, VehicleModel
 
-#: Wheelset mass [kg] (a solid-axle passenger wheelset is 1.3–1.8 t: an assumption).
-WHEELSET_MASS_KG = 1500.0
-#: Primary lateral damping [N·s/m] (an assumption: a rubber-bushed primary, ~5 % of critical).
-PRIMARY_DAMPING_N_S_M = 1.5e4
-#: Wheel–rail lateral contact stiffness [N/m] (an assumption).
-CONTACT_STIFFNESS_N_M = 4.0e7
-#: Creep damping ``2·f22/V`` [N·s/m] at f22 = 6.4 MN, V = 40 m/s (an assumption).
-CREEP_DAMPING_N_S_M = 3.2e5
+_ASSUMED = "an assumption of this example (examples/custom_model.py)"
 
 
 @numba.njit(cache=True)
@@ -75,30 +73,43 @@ class CarbodyBogieWheelset(VehicleModel):
                       Signal("y2_m", "m", "bogie lateral displacement"),
                       Signal("y3_m", "m", "wheelset lateral displacement"))
     reference_outputs = ("y1_m", "v1_m_s", "a1_m_s2")
+    # its own numbers, declared once: set them in [vehicle] of a --params TOML file
+    # (examples/custom_model.toml) or with MODEL.with_parameters(params, wheelset_mass=...)
+    parameters = (
+        Parameter("wheelset_mass", "kg", 1500.0, "wheelset mass",
+                  low=100.0, high=1.0e4, reason="a solid-axle wheelset is 1.3–1.8 t",
+                  source=_ASSUMED),
+        Parameter("primary_damping", "N·s/m", 1.5e4, "primary lateral damping cp",
+                  low=0.0, high=1.0e7, reason="a rubber-bushed primary is ~5 % of critical",
+                  source=_ASSUMED),
+        Parameter("contact_stiffness", "N/m", 4.0e7, "wheel–rail lateral contact stiffness kw",
+                  low=1.0e5, high=1.0e10, low_open=True,
+                  reason="a contact of at least 0.1 MN/m and at most a rigid rail",
+                  source=_ASSUMED),
+        Parameter("creep_damping", "N·s/m", 3.2e5, "creep damping cw = 2·f22/V",
+                  low=0.0, high=1.0e9, reason="2·f22/V at f22 = 6.4 MN, V = 40 m/s is 3.2e5",
+                  source=_ASSUMED),
+    )
+    # the fields of [vehicle] (the paper's Table 1 by default) it reads as well
+    vehicle_fields = ("carbody_mass", "bogie_mass", "secondary_stiffness",
+                      "primary_stiffness")
 
     # plain functions as class attributes would become methods: keep them static
     accelerations = staticmethod(accelerations)
     outputs = staticmethod(outputs)
 
     def pack(self, params) -> np.ndarray:
-        v = params.vehicle
-        return np.array([v.carbody_mass, v.bogie_mass, WHEELSET_MASS_KG,
-                         v.secondary_stiffness, v.primary_stiffness, PRIMARY_DAMPING_N_S_M,
-                         CONTACT_STIFFNESS_N_M, CREEP_DAMPING_N_S_M])
+        v, own = params.vehicle, self.parameter_values(params)
+        return np.array([v.carbody_mass, v.bogie_mass, own["wheelset_mass"],
+                         v.secondary_stiffness, v.primary_stiffness, own["primary_damping"],
+                         own["contact_stiffness"], own["creep_damping"]])
 
     def damper_geometry(self, params):
         # the damper acts across (y1, y2); the law reads the carbody above it
         return np.array([[1.0, -1.0, 0.0]]), np.array([[1.0, 0.0, 0.0]])
 
-    def linear_parts(self, params) -> LinearModel:
-        v = params.vehicle
-        ks, kp, cp = v.secondary_stiffness, v.primary_stiffness, PRIMARY_DAMPING_N_S_M
-        kw, cw = CONTACT_STIFFNESS_N_M, CREEP_DAMPING_N_S_M
-        mass = np.diag([v.carbody_mass, v.bogie_mass, WHEELSET_MASS_KG])
-        stiffness = np.array([[ks, -ks, 0.0], [-ks, ks + kp, -kp], [0.0, -kp, kp + kw]])
-        damping = np.array([[0.0, 0.0, 0.0], [0.0, cp, -cp], [0.0, -cp, cp + cw]])
-        return LinearModel(mass, damping, stiffness, np.array([[0.0], [0.0], [kw]]),
-                           np.array([[0.0], [0.0], [cw]]), ("y1", "y2", "y3"))
+    # no linear_parts: raildamp derives the linear form (info, stability, the analytic
+    # responses) from accelerations()
 
 
 MODEL = CarbodyBogieWheelset()

@@ -45,8 +45,28 @@ def _refused(code: int, err: str, command: str, message: str = "") -> None:
     assert "Traceback" not in err and message in err, err
 
 
+#: A hand-written linear form for the example (it has none: raildamp derives it), for the
+#: cases that break one; the derived form is checked against it before the model runs.
+LINEAR_PARTS = """
+    def linear_parts(self, params) -> LinearModel:
+        v, own = params.vehicle, self.parameter_values(params)
+        ks, kp, cp = v.secondary_stiffness, v.primary_stiffness, own["primary_damping"]
+        kw, cw = own["contact_stiffness"], own["creep_damping"]
+        mass = np.diag([v.carbody_mass, v.bogie_mass, own["wheelset_mass"]])
+        stiffness = np.array([[ks, -ks, 0.0], [-ks, ks + kp, -kp], [0.0, -kp, kp + kw]])
+        damping = np.array([[0.0, 0.0, 0.0], [0.0, cp, -cp], [0.0, -cp, cp + cw]])
+        return LinearModel(mass, damping, stiffness, np.array([[0.0], [0.0], [kw]]),
+                           np.array([[0.0], [0.0], [cw]]), ("y1", "y2", "y3"))
+"""
+WITH_LINEAR_PARTS = EXAMPLE.replace(
+    "from raildamp.models import DamperSite,", "from raildamp.models import LinearModel, DamperSite,"
+).replace("\n    def damper_geometry(self, params):", LINEAR_PARTS + "\n    def damper_geometry(self, params):")
+
+
 def _model_file(tmp_path: Path, name: str, old: str = "", new: str = "") -> Path:
-    text = EXAMPLE
+    """The example with ``old`` replaced by ``new``: with the hand-written linear form when
+    ``old`` is in it only."""
+    text = EXAMPLE if old in EXAMPLE else WITH_LINEAR_PARTS
     if old:
         assert old in text
         text = text.replace(old, new)
@@ -57,14 +77,17 @@ def _model_file(tmp_path: Path, name: str, old: str = "", new: str = "") -> Path
 
 # -- model files -------------------------------------------------------------------------------
 
-MASS = "mass = np.diag([v.carbody_mass, v.bogie_mass, WHEELSET_MASS_KG])"
+MASS = 'mass = np.diag([v.carbody_mass, v.bogie_mass, own["wheelset_mass"]])'
 BROKEN_MODELS = [
     ("shape", "np.array([[0.0], [0.0], [kw]])", "np.array([[0.0], [kw]])",
      "linear_parts()'s input_stiffness has shape (2, 1), expected (3, 1)"),
-    ("singular", MASS, "mass = np.diag([v.carbody_mass, 0.0, WHEELSET_MASS_KG])",
+    ("singular", MASS, 'mass = np.diag([v.carbody_mass, 0.0, own["wheelset_mass"]])',
      "the mass matrix is singular"),
-    ("nanmass", MASS, "mass = np.diag([v.carbody_mass, np.nan, WHEELSET_MASS_KG])",
+    ("nanmass", MASS, 'mass = np.diag([v.carbody_mass, np.nan, own["wheelset_mass"]])',
      "linear_parts()'s mass matrix has a non-finite entry"),
+    ("disagrees", MASS, 'mass = np.diag([v.carbody_mass, 1.1 * v.bogie_mass, own["wheelset_mass"]])',
+     "linear_parts() disagrees with accelerations(): ∂q̈/∂q (−M⁻¹K)[1, 1] is -7613.23 written, "
+     "-8374.56 derived"),
     ("geometry", "return np.array([[1.0, -1.0, 0.0]]), np.array([[1.0, 0.0, 0.0]])",
      "return np.array([[1.0, -1.0]]), np.array([[1.0, 0.0, 0.0]])",
      "damper_geometry()'s R has shape (1, 2), expected (1, 3)"),
@@ -151,8 +174,8 @@ def test_modes_say_unstable_and_divergent():
 
 
 def test_info_says_when_a_model_is_unstable(tmp_path):
-    path = _model_file(tmp_path, "unstable", "CREEP_DAMPING_N_S_M = 3.2e5",
-                       "CREEP_DAMPING_N_S_M = -3.2e5")
+    path = _model_file(tmp_path, "unstable", 'own["contact_stiffness"], own["creep_damping"]]',
+                       'own["contact_stiffness"], -own["creep_damping"]]')
     code, out, _ = _run(["info", "--model-file", str(path)])
     assert code == 0
     assert "negative damping: UNSTABLE" in out and "UNSTABLE at c = cmax: mode 3 grows" in out

@@ -90,7 +90,12 @@ def add_parameter_options(parser: argparse.ArgumentParser) -> None:
 def resolve_parameters(args: argparse.Namespace) -> ParameterSet:
     """The parameter set of ``--params`` with the law options and (if the command has
     them) the damper and sensor options of :func:`add_damper_options` and
-    :func:`add_sensor_options` applied."""
+    :func:`add_sensor_options` applied. A ``--model-file`` is loaded first: its models'
+    own parameters may sit in the file's ``[vehicle]``."""
+    if getattr(args, "model_file", None):
+        from ..models import load_model_file
+
+        load_model_file(args.model_file)
     params = load_parameters(args.params) if getattr(args, "params", None) else ParameterSet()
     changes = {field: getattr(args, field) for _, field, _, _ in _LAW_OPTIONS
                if getattr(args, field, None) is not None}

@@ -4,11 +4,12 @@ A model implements :class:`VehicleModel` (see :mod:`raildamp.models.base`); the 
 one is ``quarter-lateral``; ``load_model_file`` registers the models of a Python file.
 """
 
-from .base import DEFAULT_MODEL as DEFAULT_MODEL, DamperSite as DamperSite
+from .base import DamperSite as DamperSite
 from .base import LinearModel as LinearModel, Mode as Mode, Signal as Signal
 from .base import TrackInput as TrackInput, VehicleModel as VehicleModel
-from .base import get_model as get_model, list_models as list_models
-from .base import load_model_file as load_model_file, register_model as register_model
+from .registry import DEFAULT_MODEL as DEFAULT_MODEL
+from .registry import get_model as get_model, list_models as list_models
+from .registry import load_model_file as load_model_file, register_model as register_model
 from .quarter_lateral import QUARTER_LATERAL as QUARTER_LATERAL
 from .quarter_lateral import QuarterLateral as QuarterLateral
 from .quarter_lateral import QuarterLateralModel as QuarterLateralModel

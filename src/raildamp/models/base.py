@@ -17,9 +17,14 @@ A model is a description, not a parameter set: the numbers come from a
 - its output signals (names, units, compiled :attr:`VehicleModel.outputs`), from which
   metrics and histories are built, and which of them are the reference body's
   displacement, velocity and acceleration (the columns of a sweep);
+- its own parameters (:attr:`VehicleModel.parameters`: name, unit, default, valid range),
+  whose values come from the parameter set (``[vehicle]`` in TOML) — a model has no
+  numbers of its own;
 - its linearisation with the dampers at a constant coefficient (:meth:`linearise`),
   which serves ``raildamp info``, the step-size check, eigen-analysis and closed-form
-  frequency responses.
+  frequency responses: derived from :attr:`VehicleModel.accelerations`
+  (:mod:`raildamp.models.derive`) unless the model writes :meth:`VehicleModel.linear_parts`
+  itself (then the two are checked against each other).
 
 Compiled functions (``numba.njit``, plain float64 arrays, no allocation, never raise)::
 
@@ -37,26 +42,22 @@ excitation become one compiled kernel.
 
 from __future__ import annotations
 
-import hashlib
-import importlib.util
+import dataclasses
 import math
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from .._jit import is_compiled
+from ..declarations import Parameter
+from ..parameters import VehicleParameters
 from ..errors import ConfigError, ParameterError, did_you_mean
 from ..signals import Signal as Signal  # the shared vocabulary, re-exported
 from .checks import check_model_numbers
+from .derive import derive_linear_form
 
-__all__ = ["Signal", "TrackInput", "DamperSite", "Mode", "LinearModel", "VehicleModel",
-           "register_model", "get_model", "list_models", "load_model_file", "DEFAULT_MODEL"]
-
-#: The model every command uses unless told otherwise.
-DEFAULT_MODEL = "quarter-lateral"
+__all__ = ["Signal", "TrackInput", "DamperSite", "Mode", "LinearModel", "VehicleModel"]
 
 
 @dataclass(frozen=True)
@@ -161,6 +162,10 @@ class LinearModel:
     delays_s : tuple of float or None
         Delay of each input [s] (the model's inputs at the speed of the linearisation);
         None when a delayed input was linearised without a speed.
+    damper_input : ndarray, shape (n_q, n_dampers), optional
+        ``D``: the damper forces enter as ``−D·F`` (``M q̈ + … = … − D·F``); None means the
+        damper rows' transpose ``Rᵀ`` (virtual work). A form derived from the
+        accelerations (``M = I``) holds ``M⁻¹Rᵀ`` here.
     """
 
     mass: np.ndarray
@@ -170,6 +175,7 @@ class LinearModel:
     input_damping: np.ndarray
     coordinates: tuple[str, ...]
     delays_s: tuple[float, ...] | None = ()
+    damper_input: np.ndarray | None = None
 
     @property
     def n_coordinates(self) -> int:
@@ -272,6 +278,16 @@ class VehicleModel:
     accelerations: Callable | None = None
     outputs: Callable | None = None
     measurements: Callable | None = None
+    #: The model's own parameters, declared once (:class:`~raildamp.declarations.Parameter`:
+    #: unit, default, valid range and why); values from ``[vehicle]`` in TOML or
+    #: :meth:`with_parameters`, read with :meth:`parameter_values`.
+    parameters: tuple[Parameter, ...] = ()
+    #: The :class:`~raildamp.parameters.VehicleParameters` fields the model reads
+    #: (``raildamp models --params NAME`` lists them with its own parameters).
+    vehicle_fields: tuple[str, ...] = ()
+    #: Whether the model reads the full vehicle (``[full_vehicle]``,
+    #: :class:`~raildamp.parameters.full_vehicle.FullVehicleParameters`).
+    reads_full_vehicle: bool = False
     #: Whether the compiled functions live in raildamp (cached on disk) or in user code.
     builtin: bool = False
     #: Whether the equations depend on the vehicle's speed (wheel–rail creep goes as 1/V):
@@ -292,16 +308,111 @@ class VehicleModel:
         raise NotImplementedError
 
     def linear_parts(self, params) -> LinearModel:
-        """The linear model *without* the controllable dampers (their coefficient 0)."""
-        raise NotImplementedError
+        """The linear model *without* the controllable dampers (their coefficient 0).
+
+        Derived from the compiled :attr:`accelerations` at rest
+        (:meth:`derived_linear_parts`) unless a model writes its own (an optional
+        override, checked against the derived form before a user's model runs)."""
+        return self.derived_linear_parts(params)
 
     def pack_at_speed(self, params, speed_m_s: float | None) -> np.ndarray:
         """:meth:`pack` at a speed [m/s] (a speed-dependent model overrides this)."""
         return self.pack(params)
 
     def linear_parts_at_speed(self, params, speed_m_s: float | None) -> LinearModel:
-        """:meth:`linear_parts` at a speed [m/s] (a speed-dependent model overrides this)."""
+        """:meth:`linear_parts` at a speed [m/s] (a speed-dependent model overrides this;
+        the derived form is taken at the speed)."""
+        if not self.writes_linear_parts:
+            return self.derived_linear_parts(params, speed_m_s)
         return self.linear_parts(params)
+
+    @property
+    def writes_linear_parts(self) -> bool:
+        """Whether the model writes its linear form itself (overrides :meth:`linear_parts`
+        or :meth:`linear_parts_at_speed`) instead of having it derived."""
+        cls = type(self)
+        return (cls.linear_parts is not VehicleModel.linear_parts
+                or cls.linear_parts_at_speed is not VehicleModel.linear_parts_at_speed)
+
+    def derived_linear_parts(self, params, speed_m_s: float | None = None, *,
+                             q0=None, qd0=None) -> LinearModel:
+        """The linear form of the compiled :attr:`accelerations` about ``(q0, q̇0)`` (default
+        rest) at ``speed_m_s`` [m/s], dampers at 0 (:mod:`raildamp.models.derive`).
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter set (packed with :meth:`pack_at_speed`).
+        speed_m_s : float, optional
+            The speed of a speed-dependent model.
+        q0, qd0 : array_like, optional
+            The state to linearise about.
+
+        Returns
+        -------
+        LinearModel
+            In accelerations form: ``M = I``, ``K = −∂q̈/∂q``, ``C = −∂q̈/∂q̇``,
+            ``Ku = ∂q̈/∂u``, ``Cu = ∂q̈/∂u̇`` and the damper input ``−∂q̈/∂F``.
+        """
+        p = np.asarray(self.pack_at_speed(params, speed_m_s), dtype=float)
+        nq = len(self.coordinates)
+        form = derive_linear_form(self.accelerations, p, n_coordinates=nq,
+                                  n_inputs=len(self.inputs), n_dampers=len(self.dampers),
+                                  q0=q0, qd0=qd0)
+        return LinearModel(np.eye(nq), -form.d_qd, -form.d_q, form.d_u, form.d_ud,
+                           tuple(c.name for c in self.coordinates), damper_input=-form.d_force)
+
+    # -- the model's own parameters ----------------------------------------------------------
+    def parameter_values(self, params) -> dict[str, float]:
+        """The values of the model's own :attr:`parameters` under ``params``: each given one
+        (:attr:`~raildamp.parameters.ParameterSet.model_parameters`, ``[vehicle]`` in TOML)
+        checked against its declaration, the others at their defaults.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter set.
+
+        Returns
+        -------
+        dict of str to float
+            Every declared parameter's value, SI units.
+
+        Raises
+        ------
+        ParameterError
+            A value out of its declared range, or one for a parameter the model does not
+            declare (with the nearest declared name).
+        """
+        declared = {p.name: p for p in self.parameters}
+        given = dict(params.model_parameters)
+        for name in given:
+            if name not in declared:
+                names = list(declared) or ["(none: it declares no parameters of its own)"]
+                hint = str(did_you_mean(name, names, what="parameter"))
+                raise ParameterError(f"[vehicle] {name} is not a parameter of model "
+                                     f"{self.name!r}: {hint}")
+        return {name: p.check_number(name, given.get(name, p.default))
+                for name, p in declared.items()}
+
+    def with_parameters(self, params, **values):
+        """``params`` with values of the model's own parameters, checked now.
+
+        Parameters
+        ----------
+        params : ParameterSet
+            The parameter set.
+        **values : float
+            Values by declared name (SI units).
+
+        Returns
+        -------
+        ParameterSet
+            A copy with the values in :attr:`~raildamp.parameters.ParameterSet.model_parameters`.
+        """
+        new = params.replace(model_parameters={**dict(params.model_parameters), **values})
+        self.parameter_values(new)
+        return new
 
     def for_parameters(self, params) -> "VehicleModel":
         """The model a parameter set asks for: itself, or a variant of it (e.g. the full
@@ -424,12 +535,13 @@ class VehicleModel:
         base = self.linear_parts_at_speed(params, self.require_speed(speed_m_s))
         r, _ = self.damper_geometry(params)
         c = np.broadcast_to(np.asarray(damping, dtype=float), (r.shape[0],))
-        cmat = base.damping + (r.T * c) @ r
+        d = r.T if base.damper_input is None else base.damper_input
+        cmat = base.damping + (d * c) @ r
         delays = None  # unknown without a speed (the matrices do not depend on it)
         if speed_m_s is not None or all(i.position_m == 0.0 for i in self.inputs):
             delays = tuple(i.delay_s(speed_m_s) for i in self.inputs)
         return LinearModel(base.mass, cmat, base.stiffness, base.input_stiffness,
-                           base.input_damping, base.coordinates, delays)
+                           base.input_damping, base.coordinates, delays, base.damper_input)
 
     def validate(self) -> None:
         """Check the declaration; raise :class:`ConfigError` naming what is missing."""
@@ -447,6 +559,22 @@ class VehicleModel:
         for name in self.reference_outputs:
             if name:
                 self.output_index(name)
+        quarter = [f.name for f in dataclasses.fields(VehicleParameters)]
+        names = [p.name for p in self.parameters]
+        for p in self.parameters:
+            if not isinstance(p, Parameter):
+                raise ConfigError(f"{what}: parameters must be raildamp.declarations.Parameter "
+                                  f"declarations, got {p!r}")
+            if p.kind != "scalar" or p.default is None:
+                raise ConfigError(f"{what}: parameter {p.name!r} must be a number with a "
+                                  "default (a model's parameters are scalars)")
+            if p.name in quarter or names.count(p.name) > 1:
+                raise ConfigError(f"{what}: parameter {p.name!r} is declared twice (or is a "
+                                  "[vehicle] field: read it from params.vehicle)")
+        for name in self.vehicle_fields:
+            if name not in quarter:
+                raise ConfigError(f"{what}: vehicle_fields: " + str(did_you_mean(
+                    name, quarter, what="[vehicle] field")))
 
     def describe(self) -> dict:
         """Name, description and the declared signals (for provenance and ``models``)."""
@@ -471,145 +599,3 @@ def _field_value(params, name: str):
 
 def _rate_unit(unit: str) -> str:
     return {"m": "m/s", "rad": "rad/s"}.get(unit, f"{unit}/s")
-
-
-_MODELS: dict[str, VehicleModel] = {}
-
-
-def register_model(model: VehicleModel, *, replace: bool = False) -> VehicleModel:
-    """Add ``model`` to the registry under its name (validated first).
-
-    Parameters
-    ----------
-    model : VehicleModel
-        The model; :meth:`VehicleModel.validate` runs first.
-    replace : bool
-        Replace a different model already registered under the same name.
-
-    Returns
-    -------
-    VehicleModel
-        ``model``.
-
-    Raises
-    ------
-    ConfigError
-        An invalid model, its name taken (without ``replace``), or the name of a built-in
-        model (never replaced).
-    """
-    _check_registrable(model, replace=replace)
-    _MODELS[model.name] = model
-    return model
-
-
-def _check_registrable(model: VehicleModel, *, replace: bool) -> None:
-    model.validate()
-    known = _MODELS.get(model.name)
-    if known is None or known is model:
-        return
-    if getattr(known, "builtin", False):
-        raise ConfigError(f"a model named {model.name!r} is built in: a new model needs "
-                          "another name")
-    if not replace:
-        raise ConfigError(f"a model named {model.name!r} is already registered")
-
-
-def get_model(name: str | VehicleModel | None = None) -> VehicleModel:
-    """The registered model called ``name`` (default :data:`DEFAULT_MODEL`).
-
-    Parameters
-    ----------
-    name : str or VehicleModel, optional
-        A registered name (``raildamp models``); a model is returned as it is.
-
-    Returns
-    -------
-    VehicleModel
-        The model.
-
-    Raises
-    ------
-    UnknownNameError
-        No model of that name.
-    """
-    if isinstance(name, VehicleModel):
-        return name
-    key = DEFAULT_MODEL if name is None else str(name).strip().lower()
-    if key not in _MODELS:
-        raise did_you_mean(str(name), list(_MODELS), what="model")
-    return _MODELS[key]
-
-
-def list_models() -> list[VehicleModel]:
-    """Every registered model (built-in first).
-
-    Returns
-    -------
-    list of VehicleModel
-        The models, in registration order.
-    """
-    return list(_MODELS.values())
-
-
-def load_model_file(path) -> list[VehicleModel]:
-    """Import a Python file and register every :class:`VehicleModel` instance it defines
-    at module level (``MODEL = MyModel()``); returns them.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The Python file.
-
-    Returns
-    -------
-    list of VehicleModel
-        The models it defines, registered.
-
-    Raises
-    ------
-    ConfigError
-        A missing file, one that fails to import, or one without a model.
-    """
-    path = Path(path)
-    if path.is_dir():
-        raise ConfigError(f"model file {str(path)!r} is a folder: give the Python file that "
-                          "defines the model")
-    if not path.is_file():
-        raise ConfigError(f"model file {str(path)!r} does not exist")
-    # a name fixed by the path: cached kernels that use the file's functions find it again
-    digest = hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:16]
-    name = f"raildamp_user_model_{digest}"
-    if name in sys.modules:  # already imported in this process: the same objects
-        found = [v for v in vars(sys.modules[name]).values() if isinstance(v, VehicleModel)]
-        if found:
-            return found
-    spec = importlib.util.spec_from_file_location(name, path)
-    if spec is None or spec.loader is None:
-        raise ConfigError(f"cannot import model file {str(path)!r}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except SystemExit as exc:  # the file's own exit must not end the command silently
-        del sys.modules[name]
-        raise ConfigError(f"model file {str(path)!r} called sys.exit({exc.code!r}) while "
-                          "it was imported") from None
-    except Exception as exc:  # a user file: any failure becomes one clear line
-        del sys.modules[name]
-        first = (str(exc).strip().splitlines() or [""])[0]
-        raise ConfigError(f"model file {str(path)!r} failed to import: "
-                          f"{type(exc).__name__}: {first}") from None
-    found = [v for v in vars(module).values() if isinstance(v, VehicleModel)]
-    if not found:
-        del sys.modules[name]
-        raise ConfigError(f"model file {str(path)!r} defines no VehicleModel instance "
-                          "(e.g. MODEL = MyModel())")
-    try:
-        for model in found:  # all of them, before any is registered
-            _check_registrable(model, replace=True)
-    except ConfigError as exc:
-        del sys.modules[name]
-        raise ConfigError(f"model file {str(path)!r}: {exc}") from None
-    for model in found:
-        register_model(model, replace=True)
-    return found

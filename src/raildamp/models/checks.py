@@ -16,13 +16,20 @@ import numpy as np
 
 from ..errors import ModelError, RaildampError
 
-__all__ = ["check_model_numbers", "exception_summary"]
+__all__ = ["check_model_numbers", "compare_linear_forms", "exception_summary",
+           "LINEAR_FORM_TOLERANCE"]
 
 #: A mass matrix whose condition number exceeds this cannot be inverted in float64 to any
 #: useful accuracy (a coordinate without mass or inertia).
 MAX_MASS_CONDITION = 1e12
 
 _CHECKED: dict[tuple, bool] = {}
+
+#: Largest difference between a hand-written linear form and the derived one, relative to
+#: the largest entry of the matrix compared (``M⁻¹K``, ``M⁻¹C``, ``M⁻¹Ku``, ``M⁻¹Cu``,
+#: ``M⁻¹Rᵀ``): far above the derivation's rounding (1e-12 on the built-in models), far
+#: below any wrong term.
+LINEAR_FORM_TOLERANCE = 1e-6
 
 
 def exception_summary(exc: BaseException) -> str:
@@ -70,13 +77,18 @@ def check_model_numbers(model, params, *, speed_m_s: float | None = None) -> Non
     ``n_dampers × n_q``), the linear parts (``M``, ``C``, ``K``: ``n_q × n_q``; ``Ku``,
     ``Cu``: ``n_q × n_inputs``; all finite; ``M`` invertible), and one call of each
     compiled function at rest (``q = q̇ = u = u̇ = 0``, no damper force), whose results must
-    be finite. A built-in model is not checked.
+    be finite; a linear form the model writes itself must agree with the one derived from
+    its ``accelerations`` (:data:`LINEAR_FORM_TOLERANCE`). A built-in model is not checked
+    beyond its own parameters: every model refuses a value of a model parameter it does
+    not declare (:meth:`~raildamp.models.VehicleModel.parameter_values`).
 
     Raises
     ------
     ModelError
         Naming the model and the part that is wrong.
     """
+    if params.model_parameters:
+        model.parameter_values(params)  # a value for a parameter the model lacks
     if getattr(model, "builtin", False):
         return
     nq, nd, nin = len(model.coordinates), len(model.dampers), len(model.inputs)
@@ -85,7 +97,7 @@ def check_model_numbers(model, params, *, speed_m_s: float | None = None) -> Non
     if p.ndim != 1:
         raise ModelError(f"model {model.name!r}: pack() must return a 1-D vector, got shape "
                          f"{p.shape}")
-    key = (id(model), p.tobytes(), repr(params.vehicle), speed_m_s)
+    key = (id(model), p.tobytes(), repr(params.vehicle), params.model_parameters, speed_m_s)
     if key in _CHECKED:
         return
     geometry = _call(model, "damper_geometry()", model.damper_geometry, params)
@@ -94,7 +106,9 @@ def check_model_numbers(model, params, *, speed_m_s: float | None = None) -> Non
     for name, g in zip(("R", "B"), geometry):
         _array(model, f"damper_geometry()'s {name}", g, (nd, nq),
                f"{nd} damper(s) × {nq} coordinates")
-    lin = _call(model, "linear_parts()", model.linear_parts_at_speed, params, speed_m_s)
+    # a derived linear form runs accelerations(): a failure there is named as such
+    part = "linear_parts()" if model.writes_linear_parts else "accelerations()"
+    lin = _call(model, part, model.linear_parts_at_speed, params, speed_m_s)
     square = (nq, nq)
     mass = _array(model, "linear_parts()'s mass matrix", lin.mass, square,
                   f"{nq} coordinates")
@@ -109,6 +123,10 @@ def check_model_numbers(model, params, *, speed_m_s: float | None = None) -> Non
         raise ModelError(f"model {model.name!r}: the mass matrix is singular (condition "
                          f"number {cond:.3g}): every coordinate needs a mass or inertia")
     _check_functions(model, p, nq, nd, nin)
+    if model.writes_linear_parts:
+        derived = _call(model, "accelerations() (its linear form)", model.derived_linear_parts,
+                        params, speed_m_s)
+        compare_linear_forms(model, lin, derived, geometry[0])
     if len(_CHECKED) > 4096:  # a bound, not a policy: studies reuse a few sets
         _CHECKED.clear()
     _CHECKED[key] = True
@@ -127,3 +145,52 @@ def _check_functions(model, p: np.ndarray, nq: int, nd: int, nin: int) -> None:
         mx = np.zeros(len(model.measurement_signals))
         _call(model, "measurements()", model.measurements, q, qd, qdd, u, ud, p, mx)
         _array(model, "measurements() at rest", mx, None)
+
+
+def compare_linear_forms(model, written, derived, rows) -> float:
+    """Check a model's hand-written linear form against the one derived from its
+    accelerations; return the largest relative difference.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        The model (for the message).
+    written, derived : LinearModel
+        Its :meth:`~raildamp.models.VehicleModel.linear_parts` and
+        :meth:`~raildamp.models.VehicleModel.derived_linear_parts`, dampers at 0.
+    rows : ndarray, shape (n_dampers, n_q)
+        The damper rows ``R`` (a form without a damper input uses ``Rᵀ``).
+
+    Returns
+    -------
+    float
+        The largest difference over the five matrices, each relative to its largest entry.
+
+    Raises
+    ------
+    ModelError
+        A difference above :data:`LINEAR_FORM_TOLERANCE`, naming the matrix and the entry.
+    """
+    def accelerations_form(lin):
+        minv = np.linalg.inv(lin.mass)
+        d = np.asarray(rows, dtype=float).T if lin.damper_input is None else lin.damper_input
+        return {"∂q̈/∂q (−M⁻¹K)": -minv @ lin.stiffness, "∂q̈/∂q̇ (−M⁻¹C)": -minv @ lin.damping,
+                "∂q̈/∂u (M⁻¹Ku)": minv @ lin.input_stiffness,
+                "∂q̈/∂u̇ (M⁻¹Cu)": minv @ lin.input_damping,
+                "∂q̈/∂F (−M⁻¹Rᵀ)": -minv @ d}
+
+    worst = 0.0
+    hand, auto = accelerations_form(written), accelerations_form(derived)
+    for name, a in hand.items():
+        b = auto[name]
+        scale = max(float(np.max(np.abs(b), initial=0.0)), float(np.max(np.abs(a), initial=0.0)))
+        if scale == 0.0:
+            continue
+        diff = np.abs(a - b) / scale
+        worst = max(worst, float(diff.max(initial=0.0)))
+        if diff.max(initial=0.0) > LINEAR_FORM_TOLERANCE:
+            i, j = np.unravel_index(int(np.argmax(diff)), diff.shape)
+            raise ModelError(f"model {model.name!r}: linear_parts() disagrees with "
+                             f"accelerations(): {name}[{i}, {j}] is {a[i, j]:.6g} written, "
+                             f"{b[i, j]:.6g} derived (drop linear_parts() to have it derived)")
+    return worst

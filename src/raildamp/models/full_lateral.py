@@ -50,7 +50,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import DamperSite, Signal, TrackInput, register_model
+from .base import DamperSite, Signal, TrackInput
+from .registry import register_model
 from ._linear import LinearSystem, LinearVehicleModel
 from ..errors import ParameterError
 
@@ -130,6 +131,7 @@ class FullLateral(LinearVehicleModel):
     a parameter set asks for)."""
 
     name = "full-lateral"
+    reads_full_vehicle = True
     description = ("17-DOF lateral railway vehicle: carbody, 2 bogies (y, yaw, roll), "
                    "4 wheelsets (y, yaw) with linear Kalker creep and conicity; semi-active "
                    "secondary lateral dampers (Math. Probl. Eng. 2019, 7163732 set)")

@@ -19,7 +19,8 @@ import numpy as np
 
 from .._jit import jit
 from ..parameters import VehicleParameters
-from .base import LinearModel, Mode, Signal, TrackInput, DamperSite, VehicleModel, register_model
+from .base import LinearModel, Mode, Signal, TrackInput, DamperSite, VehicleModel
+from .registry import register_model
 
 __all__ = ["QuarterLateralModel", "QuarterLateral", "Mode", "QUARTER_LATERAL"]
 
@@ -203,6 +204,7 @@ class QuarterLateral(VehicleModel):
     """
 
     name = "quarter-lateral"
+    vehicle_fields = ("carbody_mass", "bogie_mass", "secondary_stiffness", "primary_stiffness")
     description = ("2-DOF lateral quarter vehicle: carbody y1 on the secondary suspension "
                    "over bogie y2 on the primary spring (Shiao & Huynh 2024, Eq. 1)")
     coordinates = (Signal("y1", "m", "carbody lateral displacement"),

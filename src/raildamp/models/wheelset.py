@@ -21,7 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base import DamperSite, Signal, TrackInput, register_model
+from .base import DamperSite, Signal, TrackInput
+from .registry import register_model
 from ._linear import LinearSystem, LinearVehicleModel
 from .full_lateral import wheel_rail_terms
 
@@ -32,6 +33,7 @@ class Wheelset(LinearVehicleModel):
     """The suspended wheelset of the module docstring."""
 
     name = "wheelset"
+    reads_full_vehicle = True
     description = ("2-DOF suspended wheelset (lateral, yaw) on primary lateral and yaw "
                    "stiffness, linear Kalker creep and conicity: closed-form checks")
     coordinates = (Signal("y", "m", "wheelset lateral displacement"),

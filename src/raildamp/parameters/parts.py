@@ -15,7 +15,8 @@ from typing import Any, Callable
 
 from ..errors import ConfigError
 
-__all__ = ["PART_KINDS", "provide", "build_part", "part_names"]
+__all__ = ["PART_KINDS", "provide", "build_part", "part_names", "provide_model_parameters",
+           "model_parameter_declarations"]
 
 #: The kinds of part, and the package that provides each.
 PART_KINDS = {"damper": "raildamp.dampers", "sensors": "raildamp.sensors"}
@@ -83,3 +84,30 @@ def part_names(kind: str) -> list[str]:
         Their names, in registration order.
     """
     return list(_lookup(kind)[1]())
+
+
+_MODEL_PARAMETERS: list[Callable[[], dict[str, Any]]] = []
+
+
+def provide_model_parameters(declarations: Callable[[], dict[str, Any]]) -> None:
+    """Register how the vehicle models' own parameter declarations are found
+    (:mod:`raildamp.models` calls it when imported; its registry changes as model files are
+    loaded, so the lookup is called each time).
+
+    Parameters
+    ----------
+    declarations : callable
+        ``declarations()`` returns ``{name: Parameter}`` over every registered model.
+    """
+    _MODEL_PARAMETERS[:] = [declarations]
+
+
+def model_parameter_declarations() -> dict[str, Any]:
+    """Every registered vehicle model's own declared parameters, by name.
+
+    Returns
+    -------
+    dict of str to Parameter
+        Empty until :mod:`raildamp.models` is imported.
+    """
+    return _MODEL_PARAMETERS[0]() if _MODEL_PARAMETERS else {}

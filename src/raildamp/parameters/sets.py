@@ -292,6 +292,13 @@ class ParameterSet:
     full_vehicle : FullVehicleParameters
         The full vehicle of the ``full-lateral`` and ``wheelset`` models (default the
         built-in set ``mpe2019``); ``[full_vehicle]`` in TOML (docs/full-lateral.md).
+    model_parameters : tuple of (str, float)
+        Values of parameters a vehicle model declares itself
+        (:attr:`~raildamp.models.VehicleModel.parameters`, e.g. a user model's wheelset
+        mass), by name, SI units; in TOML, the ``[vehicle]`` keys that are not
+        :class:`VehicleParameters` fields. The model checks them against its declarations
+        when it runs (a value for a parameter it does not declare is an error); missing
+        ones take the model's defaults.
     source : str
         Where the numbers come from.
     """
@@ -306,6 +313,8 @@ class ParameterSet:
     #: The full vehicle (``full-lateral`` and ``wheelset`` models); ``[full_vehicle]`` in
     #: TOML; default the built-in set ``mpe2019`` (:mod:`raildamp.parameters.full_vehicle`).
     full_vehicle: FullVehicleParameters = field(default_factory=builtin_full_vehicle)
+    #: A vehicle model's own parameters by name (``[vehicle]`` keys beyond the quarter's).
+    model_parameters: tuple | dict = ()  # stored as sorted (name, value) pairs
     source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; raildamp readings"
 
     def __post_init__(self) -> None:
@@ -329,6 +338,22 @@ class ParameterSet:
             raise ParameterError("sensors must be a SensorSpec")
         if not isinstance(self.full_vehicle, FullVehicleParameters):
             raise ParameterError("full_vehicle must be a FullVehicleParameters")
+        values = self.model_parameters
+        if isinstance(values, dict):
+            values = tuple(values.items())
+        try:
+            pairs = tuple(sorted((str(k), number(f"[vehicle] {k}", v)) for k, v in values))
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, ParameterError):
+                raise
+            raise ParameterError(f"model_parameters must be name = value pairs, got "
+                                 f"{self.model_parameters!r}") from None
+        quarter = {f.name for f in dataclasses.fields(VehicleParameters)}
+        for name, _ in pairs:
+            if name in quarter:
+                raise ParameterError(f"model_parameters: {name} is a field of [vehicle] "
+                                     "(VehicleParameters), not a model's own parameter")
+        object.__setattr__(self, "model_parameters", pairs)
 
     def replace(self, **changes: Any) -> "ParameterSet":
         """Return a copy with fields changed, by section or by field name.
@@ -340,7 +365,7 @@ class ParameterSet:
         top: dict[str, Any] = {}
         for key, value in changes.items():
             if key in ("vehicle", "damper", "control", "source", "damper_model", "sensors",
-                       "full_vehicle"):
+                       "full_vehicle", "model_parameters"):
                 top[key] = value
                 continue
             for sec in sections:
@@ -379,6 +404,7 @@ class ParameterSet:
             out["sensors"] = self.sensors.to_dict()
         if self.full_vehicle != builtin_full_vehicle():
             out["full_vehicle"] = self.full_vehicle.to_dict()
+        out["vehicle"].update(dict(self.model_parameters))
         return out
 
 

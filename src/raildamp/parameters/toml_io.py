@@ -3,6 +3,9 @@
 Sections ``[vehicle]``, ``[damper]``, ``[control]`` hold the fields of
 :class:`VehicleParameters`, :class:`DamperLimits` and :class:`LawParameters` in SI units;
 missing keys keep the paper's defaults; unknown keys are errors with a "did you mean".
+``[vehicle]`` also holds the parameters a registered vehicle model declares itself
+(:attr:`~raildamp.models.VehicleModel.parameters`; a ``--model-file``'s model once it is
+loaded), checked against that declaration (:attr:`ParameterSet.model_parameters`).
 
 ``[damper]`` also selects the damper model (:class:`DamperModelSpec`): ``model = "NAME"``
 (``ideal``, ``lag``, ``bingham``, ``bouc-wen``), ``inverse`` (``continuous`` or
@@ -35,6 +38,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import re
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -42,7 +46,7 @@ from typing import Any
 from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, UnknownNameError, did_you_mean
 from .full_vehicle import FULL_VEHICLE_UNITS, full_vehicle_from_dict
-from .parts import part_names
+from .parts import model_parameter_declarations, part_names
 from .sets import (DAMPER_TOP_KEYS, PARAMETER_UNITS, DamperLimits, DamperModelSpec,
                    LawParameters, ParameterSet, SensorSpec, VehicleParameters, damper_table_name)
 
@@ -113,10 +117,12 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
         The validated parameters.
     """
     base = base or ParameterSet()
-    unknown = set(data) - set(_SECTIONS) - {"source", "sensors", "full_vehicle"}
+    unknown = set(data) - set(_SECTIONS) - {"source", "sensors", "full_vehicle", "law"}
     for key in sorted(unknown):
-        raise ConfigError(str(did_you_mean(key, [*_SECTIONS, "sensors", "full_vehicle", "source"],
-                                           what="section")))
+        raise ConfigError(str(did_you_mean(key, [*_SECTIONS, "law", "sensors", "full_vehicle",
+                                                 "source"], what="section")))
+    if "law" in data:  # [law.<name>]: a law's own parameters, folded into [control]
+        data = {**data, "control": _law_tables(data["law"], data.get("control", {}))}
     kwargs: dict[str, Any] = {}
     if "sensors" in data:
         kwargs["sensors"] = _sensors(data["sensors"], base.sensors)
@@ -128,6 +134,17 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
             raise ConfigError(f"[{name}] must be a table")
         fields = [f.name for f in dataclasses.fields(cls)]
         model_keys: list[str] = []
+        if name == "vehicle":  # a model's own parameters sit beside the quarter's
+            declared = model_parameter_declarations()
+            own = {k: v for k, v in section.items() if k not in fields and k in declared}
+            if own:
+                try:
+                    own = {k: declared[k].validate(v) for k, v in own.items()}
+                except ParameterError as exc:
+                    raise ParameterError(f"[vehicle] {exc}") from None
+                kwargs["model_parameters"] = {**dict(base.model_parameters), **own}
+            section = {k: v for k, v in section.items() if k not in own}
+            model_keys = sorted(declared)
         if name == "damper":
             model_keys = ["model", *DAMPER_TOP_KEYS]
             kwargs["damper_model"] = _damper_model(section, base.damper_model)
@@ -144,6 +161,72 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
     if "source" in data:
         kwargs["source"] = str(data["source"])
     return dataclasses.replace(base, **kwargs)
+
+
+def _law_tables(tables: Any, control: Any) -> dict[str, Any]:
+    """``[control]`` with the values of the ``[law.<name>]`` tables: each key one the law
+    reads (its declared parameters), each value given once (two tables, or a table and
+    ``[control]``, that set one parameter must agree: the laws share one parameter set)."""
+    from ..control import get_law
+
+    if not isinstance(tables, dict) or not isinstance(control, dict):
+        raise ConfigError("[law] must hold tables [law.<name>] (a law's name, raildamp laws)")
+    merged = dict(control)
+    origin = {key: "[control]" for key in control}
+    for name, table in tables.items():
+        if not isinstance(table, dict):
+            raise ConfigError(f"[law] {name} must be a table [law.{name}]")
+        law = get_law(name)
+        fields = {f.name for f in dataclasses.fields(LawParameters)}
+        own = [p for p in law.parameters if p in fields]  # not ks, cs: [vehicle] values
+        for key, value in table.items():
+            if key not in own:
+                raise ConfigError(f"[law.{name}] " + str(did_you_mean(
+                    key, own or ["(none: the law has no parameters of its own)"],
+                    what="parameter")))
+            if key in merged and merged[key] != value:
+                raise ConfigError(f"[law.{name}] {key} = {value!r} differs from {origin[key]}'s "
+                                  f"{merged[key]!r}: the laws share one value of {key}")
+            merged[key] = value
+            origin[key] = f"[law.{name}]"
+    return merged
+
+
+def _located(exc: Exception, path: str | os.PathLike, text: str) -> Exception:
+    """``exc`` (a message about a section or key of the file) with ``FILE, line N:`` in
+    front: the line of the key the message names, else of its section's header."""
+    message = str(exc)
+    section = re.match(r"\[([\w.-]+)\]", message)
+    key = re.search(r"unknown [\w ]+ '([^']+)'", message) or re.match(
+        r"(?:\[[\w.-]+\] )?([A-Za-z_][\w-]*)(?:\[\d+\])? ", message)
+    line = None
+    if "unknown section" in message and key:
+        line = _line_of(text, None, key.group(1))
+    elif section:
+        line = _line_of(text, section.group(1), key.group(1) if key else None)
+    where = f"{os.fspath(path)}, line {line}" if line else os.fspath(path)
+    return type(exc)(f"{where}: {message}")
+
+
+def _line_of(text: str, section: str | None, key: str | None) -> int | None:
+    """The 1-based line of ``key`` in ``[section]`` (or of the section's header; with no
+    section, of the header of a table named ``key``)."""
+    current, header_line = "", None
+    for n, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        header = re.match(r"\[+\s*([^\]]+?)\s*\]+", line)
+        if header:
+            current = header.group(1).strip()
+            if section is None and key is not None and current.split(".")[0] == key:
+                return n
+            if section is not None and current == section and header_line is None:
+                header_line = n
+            continue
+        if section is not None and key is not None and (
+                current == section or current.startswith(section + ".")) and \
+                re.match(rf"['\"]?{re.escape(key)}['\"]?\s*=", line):
+            return n
+    return header_line
 
 
 def read_toml(path: str | os.PathLike, *, what: str) -> dict[str, Any]:
@@ -187,7 +270,10 @@ def load_parameters(path: str | os.PathLike) -> ParameterSet:
     data = read_toml(path, what="parameter")
     if "source" not in data:  # what the file does not set is still the built-in set's
         data = {**data, "source": f"{os.fspath(path)}, over {ParameterSet().source}"}
-    return parameters_from_dict(data)
+    try:
+        return parameters_from_dict(data)
+    except (ConfigError, ParameterError, UnknownNameError) as exc:
+        raise _located(exc, path, Path(path).read_text(encoding="utf-8")) from None
 
 
 def save_parameters(params: ParameterSet, path: str | os.PathLike) -> None:

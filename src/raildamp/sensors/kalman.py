@@ -169,7 +169,8 @@ def augmented_model(model, params, *, input_rms_m_s: float, input_hz: float,
         qc[2 * nq + nin + i, 2 * nq + nin + i] = q_w
     gr, _ = (np.atleast_2d(np.asarray(g, dtype=float)) for g in model.damper_geometry(params))
     bf = np.zeros((n, gr.shape[0]))
-    bf[nq:2 * nq] = -np.linalg.solve(lin.mass, gr.T)
+    force_input = gr.T if lin.damper_input is None else lin.damper_input
+    bf[nq:2 * nq] = -np.linalg.solve(lin.mass, force_input)
     return big, qc, big[nq:2 * nq], nq, nin, bf
 
 

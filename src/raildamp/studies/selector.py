@@ -276,10 +276,9 @@ def carbody_resonance_hz(params: ParameterSet, *, model=None,
         speed = m.require_speed(None if speed_kmh is None else float(speed_kmh) / 3.6)
         modes = m.for_parameters(params).linearise(params, 0.0, speed_m_s=speed).modes()
         return min(mode.undamped_frequency_hz for mode in modes if mode.frequency_hz > 0)
-    import scipy.linalg
-
     lin = m.linearise(params, 0.0)
-    w2 = scipy.linalg.eigh(lin.stiffness, lin.mass, eigvals_only=True)
+    # M⁻¹K: a derived (accelerations-form) model has M = I and K not symmetric
+    w2 = np.linalg.eigvals(np.linalg.solve(lin.mass, lin.stiffness)).real
     return float(np.sqrt(w2[w2 > 0].min()) / (2 * np.pi))
 
 
