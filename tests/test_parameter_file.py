@@ -59,3 +59,26 @@ def test_a_result_records_the_resolved_set_it_ran_with(tmp_path):
     result = rd.simulate(["sh"], rd.SteppedSine([1.5]), params=params, duration=1.0)
     (recorded,) = result.parameters
     assert parameters_from_dict(recorded) == params
+
+
+def test_track_table_gives_the_ride_its_defaults_and_an_option_wins(tmp_path, capsys):
+    import json
+
+    from raildamp.cli import main
+
+    path = _write(tmp_path, "[track]\ntrack = 'german-high'\nspeed_kmh = [160.0]\nseed = 4\n"
+                            "components = 500\n")
+    params = load_parameters(path)
+    assert params.track.track == "german-high" and params.track.speed_kmh == (160.0,)
+    out = tmp_path / "ride.json"
+    assert main(["ride", "--params", str(path), "--law", "passive", "--duration", "12",
+                 "--settle", "2", "--speed-kmh", "120", "--out", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["parameters"]["track"] == {"track": "german-high", "speed_kmh": [120.0],
+                                           "seed": 4, "components": 500}
+    assert [row["speed_kmh"] for row in data["rows"]] == [120.0]
+    bad = _write(tmp_path, "[track]\nseed = 4\ncomponent = 500\n")
+    with pytest.raises(ConfigError, match=r"line 3: \[track\] unknown key 'component'; did you "
+                                          r"mean 'components'"):
+        load_parameters(bad)
+    capsys.readouterr()

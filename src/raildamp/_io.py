@@ -9,8 +9,11 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
+from .errors import ConfigError
+
 __all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "json_default",
-           "write_table", "check_output_path", "os_reason", "OutputFolder", "MANIFEST_NAME"]
+           "write_table", "check_output_path", "os_reason", "OutputFolder", "MANIFEST_NAME",
+           "marked_block", "write_marked_block"]
 
 
 def os_reason(exc: OSError) -> str:
@@ -229,3 +232,55 @@ class OutputFolder:
     def __exit__(self, exc_type, exc, tb) -> None:
         if exc_type is None:
             self._manifest("complete")
+
+
+def marked_block(text: str, begin: str, end: str) -> str:
+    """The part of ``text`` from the line ``begin`` to the line ``end``, both included: a
+    generated block in a committed file (the C header's slots, a docs table).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    begin, end : str
+        The marker lines.
+
+    Returns
+    -------
+    str
+        The block.
+
+    Raises
+    ------
+    ConfigError
+        The markers are missing or out of order.
+    """
+    start, stop = text.find(begin), text.find(end)
+    if start < 0 or stop < start:
+        raise ConfigError("the file has no generated block (its marker lines are missing)")
+    return text[start:stop + len(end)]
+
+
+def write_marked_block(path: str | os.PathLike, begin: str, end: str, block: str) -> bool:
+    """Replace the marked block of the file at ``path`` by ``block`` (atomically).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+    begin, end : str
+        The marker lines (``block`` holds them too).
+    block : str
+        The new block.
+
+    Returns
+    -------
+    bool
+        Whether the file changed.
+    """
+    text = Path(path).read_text(encoding="utf-8")
+    new = text.replace(marked_block(text, begin, end), block)
+    if new == text:
+        return False
+    atomic_write_text(path, new)
+    return True

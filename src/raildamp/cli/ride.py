@@ -47,22 +47,26 @@ def add_parser(subparsers) -> None:
     p = subparsers.add_parser("ride", help=HELP, description=DESCRIPTION,
                               formatter_class=argparse.RawDescriptionHelpFormatter)
     add_law_option(p, help_suffix=" (default all)")
-    trk = p.add_argument_group("track")
-    trk.add_argument("--track", default="german-low", metavar="NAME|FILE.csv",
+    from ..parameters.track import TrackSpec
+
+    track = TrackSpec()  # the defaults; [track] of --params overrides them, an option wins
+    trk = p.add_argument_group("track (default: [track] of --params, else as stated)")
+    trk.add_argument("--track", default=None, metavar="NAME|FILE.csv",
                      help="spectrum (german-low, german-high, china-hsr, fra-1 ... fra-6; "
-                          "default german-low) or a measured CSV position_m,alignment_m")
-    trk.add_argument("--speed-kmh", type=number_list, default=(200.0,), metavar="V1,V2,...",
-                     help="speeds [km/h] > 0 (default 200)")
+                          f"default {track.track}) or a measured CSV position_m,alignment_m")
+    trk.add_argument("--speed-kmh", type=number_list, default=None, metavar="V1,V2,...",
+                     help="speeds [km/h] > 0 (default "
+                          f"{','.join(f'{v:g}' for v in track.speed_kmh)})")
     trk.add_argument("--seed", type=int, default=None,
                      help="random seed >= 0 of the synthesis (default: fresh entropy, "
                           "recorded)")
-    trk.add_argument("--method", default="cosines", help="cosines (default) or ifft")
-    trk.add_argument("--components", type=positive_int, default=4000, metavar="N",
-                     help="number of cosines (default 4000)")
-    trk.add_argument("--wavelength-min", type=number, default=1.0, metavar="M",
-                     help="shortest wavelength [m] (default 1)")
-    trk.add_argument("--wavelength-max", type=number, default=120.0, metavar="M",
-                     help="longest wavelength [m] (default 120)")
+    trk.add_argument("--method", default=None, help=f"cosines or ifft (default {track.method})")
+    trk.add_argument("--components", type=positive_int, default=None, metavar="N",
+                     help=f"number of cosines (default {track.components})")
+    trk.add_argument("--wavelength-min", type=number, default=None, metavar="M",
+                     help=f"shortest wavelength [m] (default {track.wavelength_min:g})")
+    trk.add_argument("--wavelength-max", type=number, default=None, metavar="M",
+                     help=f"longest wavelength [m] (default {track.wavelength_max:g})")
     sim = p.add_argument_group("simulation")
     sim.add_argument("--duration", type=positive_number, default=120.0,
                      help="simulated time per scenario [s] (default 120)")
@@ -139,9 +143,17 @@ def run(args: argparse.Namespace) -> int:
     from .track import (atomic_write_bytes, check_wavelength_window, figure_bytes, plot_path,
                         require_matplotlib)
 
-    laws = expand_laws(args.law)
-    from ..parameters.speed import check_speeds_kmh
+    import dataclasses
 
+    from ..parameters.speed import check_speeds_kmh
+    from ..parameters.track import TrackSpec
+
+    laws = expand_laws(args.law)
+    params = resolve_parameters(args)
+    given = {f.name: getattr(args, f.name) for f in dataclasses.fields(TrackSpec)}
+    for name, value in given.items():  # an option wins over the file's [track]
+        if value is None:
+            setattr(args, name, getattr(params.track, name))
     speeds = check_speeds_kmh(args.speed_kmh, what="--speed-kmh")
     lo, hi = args.wavelength_min, args.wavelength_max
     check_wavelength_window(lo, hi)
@@ -153,7 +165,8 @@ def run(args: argparse.Namespace) -> int:
     track = _track_argument(args.track)
     if isinstance(track, TrackIrregularity) and args.seed is not None:
         raise ConfigError("--seed applies to a synthesized track, not to a CSV profile")
-    params = resolve_parameters(args)
+    # the result records the track it ran on
+    params = params.replace(track=TrackSpec(**{name: getattr(args, name) for name in given}))
     sim = simulation_kwargs(args)
     with progress_bar("ride", unit="laws") as bar:
         result = run_ride(laws, speeds, track=track, params=params, seed=args.seed,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._jit import jit, rebind
-from ..declarations import Parameter
+from ..declarations import Parameter, TuneBounds
 
 #: Largest number of velocity regions a scheduled law (new SH, new DV) may have (the region
 #: search below is written out for it).
@@ -89,6 +89,77 @@ def declare(parameter: Parameter) -> int:
     _DECLARED[name] = parameter
     _SLOT[name] = slot
     return slot
+
+
+def selector_frequency(name: str, description: str, *, default: float | None, tune_low: float,
+                       source: str) -> Parameter:
+    """The declaration of a mixed law's selector frequency [Hz]: positive, at most the
+    Nyquist frequency of the 1 kHz control rate, packed as ``2π·f`` [rad/s] into the slot
+    the mixed laws share; ``default=None`` means the component laws' crossover.
+
+    Parameters
+    ----------
+    name, description : str
+        The parameter's name (``fc_hz``) and one-line description.
+    default : float or None
+        The default [Hz], or None (the crossover, computed when the law runs).
+    tune_low : float
+        ``tune``'s lower bound [Hz] (the upper is 10 Hz).
+    source : str
+        Where the default comes from.
+
+    Returns
+    -------
+    Parameter
+        The declaration, for :func:`declare`.
+    """
+    return Parameter(name, "Hz", default, description, low=0.0, low_open=True, high=500.0,
+                     reason="a frequency of body motion: positive, and at most the Nyquist "
+                     "frequency of the 1 kHz control rate",
+                     none_means="crossover" if default is None else "",
+                     shared_slot="omega_sel", pack_scale=2.0 * np.pi,
+                     tune=TuneBounds("log", tune_low, 10.0), source=source)
+
+
+def velocity_schedule(name: str, factor_on: str, *, gains: tuple[float, ...],
+                      thresholds: tuple[float, ...], tune_high: float,
+                      source: str) -> tuple[Parameter, Parameter]:
+    """The declarations of a velocity-region schedule: its gains (a positive factor on
+    ``factor_on`` per region, at most :data:`MAX_REGIONS`) and the carbody speeds between
+    the regions (``<name>_thresholds_m_s``, positive, strictly increasing).
+
+    Parameters
+    ----------
+    name : str
+        The gains' name (``alpha``).
+    factor_on : str
+        What the gains multiply (``csky``).
+    gains, thresholds : tuple of float
+        The defaults.
+    tune_high : float
+        ``tune``'s upper bound of a gain (the lower is 1, the paper's condition).
+    source : str
+        Where the defaults come from.
+
+    Returns
+    -------
+    (Parameter, Parameter)
+        The gains' and the thresholds' declarations, for :func:`declare`.
+    """
+    thresholds_name = f"{name}_thresholds_m_s"
+    return (
+        Parameter(name, "-", gains,
+                  f"contribution coefficient, the factor on {factor_on} in each velocity region",
+                  low=0.0, low_open=True, high=1e6, reason=f"a factor on {factor_on}: positive",
+                  kind="gains", schedule=thresholds_name, max_size=MAX_REGIONS,
+                  tune=TuneBounds("gains", 1.0, tune_high), source=source),
+        Parameter(thresholds_name, "m/s", thresholds,
+                  f"carbody speeds |ẏ1| between the {name} regions",
+                  low=0.0, low_open=True, high=100.0,
+                  reason="a lateral carbody speed: positive, and far below 100 m/s",
+                  kind="thresholds", schedule=name, max_size=MAX_REGIONS,
+                  tune=TuneBounds("thresholds", 1.0e-4, 0.5), source=source),
+    )
 
 
 def seal() -> int:

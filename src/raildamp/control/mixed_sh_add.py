@@ -1,19 +1,13 @@
 """Mixed SH–ADD control (Savaresi & Spelta 2007)."""
 
-import math
-
 from .._jit import jit
-from ..declarations import Parameter, TuneBounds
-from ._layout import P_CMAX, P_CMIN, declare
+from ._layout import P_CMAX, P_CMIN, declare, selector_frequency
 from .base import ControlLaw, register
 
 #: The selector's slot, 2π·fsa [rad/s] (shared with the other mixed laws' selectors).
-P_OMEGA_SEL = declare(Parameter(
-    "fsa_hz", "Hz", 2.0, "selector frequency of mixed SH–ADD (its α/2π)",
-    low=0.0, low_open=True, high=500.0, reason="a frequency of body motion: positive, and "
-    "at most the Nyquist frequency of the 1 kHz control rate",
-    shared_slot="omega_sel", pack_scale=2.0 * math.pi,
-    tune=TuneBounds("log", 0.3, 10.0), source="raildamp: above the carbody's lateral resonance"))
+P_OMEGA_SEL = declare(selector_frequency(
+    "fsa_hz", "selector frequency of mixed SH–ADD (its α/2π)", default=2.0, tune_low=0.3,
+    source="raildamp: above the carbody's lateral resonance"))
 
 
 @jit(forceinline=True)

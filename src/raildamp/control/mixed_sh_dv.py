@@ -1,22 +1,14 @@
 """Mixed SH–DV control with a frequency selector (paper Eq. 6)."""
 
-import math
-
 from .._jit import jit
-from ..declarations import Parameter, TuneBounds
-from ._layout import P_CMAX, P_CMIN, P_KS, declare, ratio_or_cmin
+from ._layout import P_CMAX, P_CMIN, P_KS, declare, selector_frequency, ratio_or_cmin
 from .base import ControlLaw, register
 from .displacement_velocity import dv_damping, dv_terms
 from .skyhook import P_CSKY, skyhook_damping, skyhook_terms
 
 #: The selector's slot, 2π·fc [rad/s] (shared with the other mixed laws' selectors).
-P_OMEGA_SEL = declare(Parameter(
-    "fc_hz", "Hz", None, "selector frequency of mixed SH–DV",
-    low=0.0, low_open=True, high=500.0, reason="a frequency of body motion: positive, and "
-    "at most the Nyquist frequency of the 1 kHz control rate",
-    none_means="crossover",
-    shared_slot="omega_sel", pack_scale=2.0 * math.pi,
-    tune=TuneBounds("log", 0.5, 10.0),
+P_OMEGA_SEL = declare(selector_frequency(
+    "fc_hz", "selector frequency of mixed SH–DV", default=None, tune_low=0.5,
     source="the crossover of the SH and DV transmissibility curves (docs/readings.md)"))
 
 

@@ -1,25 +1,16 @@
 """New displacement–velocity control with velocity-region coefficients (paper Eq. 9–10)."""
 
 from .._jit import jit
-from ..declarations import Parameter, TuneBounds
-from ._layout import (MAX_REGIONS, P_CMAX, P_CMIN, P_KS, declare, few_regions_variant,
+from ._layout import (P_CMAX, P_CMIN, P_KS, declare, few_regions_variant, velocity_schedule,
                       scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_gain
 
-P_BETA = declare(Parameter(
-    "beta", "-", (1.0, 1.25, 1.5, 1.75, 2.0),
-    "contribution coefficient, the factor on ks in each velocity region",
-    low=0.0, low_open=True, high=1e6, reason="a factor on ks: positive",
-    kind="gains", schedule="beta_thresholds_m_s", max_size=MAX_REGIONS,
-    tune=TuneBounds("gains", 1.0, 4.0),
-    source="raildamp's reading of Shiao & Huynh (2024), Eq. 10 (docs/readings.md)"))
-P_BETA_THRESHOLDS = declare(Parameter(
-    "beta_thresholds_m_s", "m/s", (0.0075, 0.025, 0.05, 0.1), "carbody speeds |ẏ1| between the beta regions",
-    low=0.0, low_open=True, high=100.0, reason="a lateral carbody speed: positive, and far "
-    "below 100 m/s", kind="thresholds", schedule="beta", max_size=MAX_REGIONS,
-    tune=TuneBounds("thresholds", 1.0e-4, 0.5),
-    source="raildamp's reading of Shiao & Huynh (2024), Eq. 10 (docs/readings.md)"))
+_GAINS, _THRESHOLDS = velocity_schedule(
+    "beta", "ks", gains=(1.0, 1.25, 1.5, 1.75, 2.0), thresholds=(0.0075, 0.025, 0.05, 0.1), tune_high=4.0,
+    source="raildamp's reading of Shiao & Huynh (2024), Eq. 10 (docs/readings.md)")
+P_BETA = declare(_GAINS)
+P_BETA_THRESHOLDS = declare(_THRESHOLDS)
 
 
 @jit(forceinline=True)

@@ -1,10 +1,7 @@
 """New mixed SH–DV control (paper Eq. 11): the selector of Eq. 6 over the new laws."""
 
-import math
-
 from .._jit import jit
-from ..declarations import Parameter, TuneBounds
-from ._layout import (P_CMAX, P_CMIN, P_KS, declare,
+from ._layout import (P_CMAX, P_CMIN, P_KS, declare, selector_frequency,
                       few_regions_variant, ratio_or_cmin, scaled_region_gain)
 from .base import ControlLaw, register
 from .displacement_velocity import dv_terms
@@ -13,13 +10,8 @@ from .new_skyhook import P_ALPHA, P_ALPHA_THRESHOLDS, new_skyhook_damping
 from .skyhook import P_CSKY, skyhook_terms
 
 #: The selector's slot, 2π·fcn [rad/s] (shared with the other mixed laws' selectors).
-P_OMEGA_SEL = declare(Parameter(
-    "fcn_hz", "Hz", None, "selector frequency of new mixed SH–DV",
-    low=0.0, low_open=True, high=500.0, reason="a frequency of body motion: positive, and "
-    "at most the Nyquist frequency of the 1 kHz control rate",
-    none_means="crossover",
-    shared_slot="omega_sel", pack_scale=2.0 * math.pi,
-    tune=TuneBounds("log", 0.5, 10.0),
+P_OMEGA_SEL = declare(selector_frequency(
+    "fcn_hz", "selector frequency of new mixed SH–DV", default=None, tune_low=0.5,
     source="the crossover of the new SH and new DV transmissibility curves (docs/readings.md)"))
 
 

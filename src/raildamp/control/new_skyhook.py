@@ -1,25 +1,16 @@
 """New skyhook control with velocity-region contribution coefficients (paper Eq. 7–8)."""
 
 from .._jit import jit
-from ..declarations import Parameter, TuneBounds
-from ._layout import (MAX_REGIONS, P_CMAX, P_CMIN, declare, few_regions_variant,
+from ._layout import (P_CMAX, P_CMIN, declare, few_regions_variant, velocity_schedule,
                       scaled_region_gain)
 from .base import ControlLaw, register
 from .skyhook import P_CSKY, skyhook_gain
 
-P_ALPHA = declare(Parameter(
-    "alpha", "-", (1.0, 3.0, 6.0, 8.0),
-    "contribution coefficient, the factor on csky in each velocity region",
-    low=0.0, low_open=True, high=1e6, reason="a factor on csky: positive",
-    kind="gains", schedule="alpha_thresholds_m_s", max_size=MAX_REGIONS,
-    tune=TuneBounds("gains", 1.0, 16.0),
-    source="raildamp's reading of Shiao & Huynh (2024), Eq. 8 (docs/readings.md)"))
-P_ALPHA_THRESHOLDS = declare(Parameter(
-    "alpha_thresholds_m_s", "m/s", (0.0075, 0.025, 0.1), "carbody speeds |ẏ1| between the alpha regions",
-    low=0.0, low_open=True, high=100.0, reason="a lateral carbody speed: positive, and far "
-    "below 100 m/s", kind="thresholds", schedule="alpha", max_size=MAX_REGIONS,
-    tune=TuneBounds("thresholds", 1.0e-4, 0.5),
-    source="raildamp's reading of Shiao & Huynh (2024), Eq. 8 (docs/readings.md)"))
+_GAINS, _THRESHOLDS = velocity_schedule(
+    "alpha", "csky", gains=(1.0, 3.0, 6.0, 8.0), thresholds=(0.0075, 0.025, 0.1), tune_high=16.0,
+    source="raildamp's reading of Shiao & Huynh (2024), Eq. 8 (docs/readings.md)")
+P_ALPHA = declare(_GAINS)
+P_ALPHA_THRESHOLDS = declare(_THRESHOLDS)
 
 
 @jit(forceinline=True)

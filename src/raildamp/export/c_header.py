@@ -13,8 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .._io import atomic_write_text
-from ..errors import ConfigError
+from .._io import atomic_write_text, marked_block, write_marked_block
 
 __all__ = ["BEGIN_MARK", "END_MARK", "C_SLOT_NAMES", "generated_block", "header_block",
            "write_header", "write_state_test_config", "main"]
@@ -83,10 +82,7 @@ def header_block(text: str) -> str:
     ConfigError
         The markers are missing or out of order.
     """
-    start, end = text.find(BEGIN_MARK), text.find(END_MARK)
-    if start < 0 or end < start:
-        raise ConfigError("the header has no generated block (its marker lines are missing)")
-    return text[start:end + len(END_MARK)]
+    return marked_block(text, BEGIN_MARK, END_MARK)
 
 
 def write_header(path: str | Path) -> bool:
@@ -102,13 +98,7 @@ def write_header(path: str | Path) -> bool:
     bool
         Whether the file changed.
     """
-    path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    new = text.replace(header_block(text), generated_block())
-    if new == text:
-        return False
-    atomic_write_text(path, new)
-    return True
+    return write_marked_block(path, BEGIN_MARK, END_MARK, generated_block())
 
 
 def write_state_test_config(path: str | Path) -> bool:

@@ -10,8 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from .._io import atomic_write_text
-from ..errors import ConfigError
+from .._io import marked_block, write_marked_block
 
 __all__ = ["BEGIN_MARK", "END_MARK", "generated_table", "committed_table", "write_docs", "main"]
 
@@ -76,10 +75,7 @@ def committed_table(text: str) -> str:
     ConfigError
         The markers are missing or out of order.
     """
-    start, end = text.find(BEGIN_MARK), text.find(END_MARK)
-    if start < 0 or end < start:
-        raise ConfigError("the page has no generated table (its marker lines are missing)")
-    return text[start:end + len(END_MARK)]
+    return marked_block(text, BEGIN_MARK, END_MARK)
 
 
 def write_docs(path: str | Path) -> bool:
@@ -95,13 +91,7 @@ def write_docs(path: str | Path) -> bool:
     bool
         Whether the file changed.
     """
-    path = Path(path)
-    text = path.read_text(encoding="utf-8")
-    new = text.replace(committed_table(text), generated_table())
-    if new == text:
-        return False
-    atomic_write_text(path, new)
-    return True
+    return write_marked_block(path, BEGIN_MARK, END_MARK, generated_table())
 
 
 def main(argv: list[str] | None = None) -> int:

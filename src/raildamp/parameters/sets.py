@@ -19,6 +19,7 @@ from ..declarations import check_schedule, number
 from ..errors import ParameterError
 from .full_vehicle import FullVehicleParameters, builtin_full_vehicle
 from .parts import build_part
+from .track import TrackSpec
 
 __all__ = [
     "PARAMETER_UNITS",
@@ -292,6 +293,9 @@ class ParameterSet:
     full_vehicle : FullVehicleParameters
         The full vehicle of the ``full-lateral`` and ``wheelset`` models (default the
         built-in set ``mpe2019``); ``[full_vehicle]`` in TOML (docs/full-lateral.md).
+    track : TrackSpec
+        The track of a ride (``[track]`` in TOML; ``raildamp ride``'s track options override
+        it).
     model_parameters : tuple of (str, float)
         Values of parameters a vehicle model declares itself
         (:attr:`~raildamp.models.VehicleModel.parameters`, e.g. a user model's wheelset
@@ -313,6 +317,8 @@ class ParameterSet:
     #: The full vehicle (``full-lateral`` and ``wheelset`` models); ``[full_vehicle]`` in
     #: TOML; default the built-in set ``mpe2019`` (:mod:`raildamp.parameters.full_vehicle`).
     full_vehicle: FullVehicleParameters = field(default_factory=builtin_full_vehicle)
+    #: The track of a ride (``[track]`` in TOML).
+    track: TrackSpec = field(default_factory=TrackSpec)
     #: A vehicle model's own parameters by name (``[vehicle]`` keys beyond the quarter's).
     model_parameters: tuple | dict = ()  # stored as sorted (name, value) pairs
     source: str = "Shiao & Huynh (2024), Appl. Sci. 14(24) 11680, Table 1; raildamp readings"
@@ -338,6 +344,10 @@ class ParameterSet:
             raise ParameterError("sensors must be a SensorSpec")
         if not isinstance(self.full_vehicle, FullVehicleParameters):
             raise ParameterError("full_vehicle must be a FullVehicleParameters")
+        if isinstance(self.track, dict):
+            object.__setattr__(self, "track", TrackSpec(**self.track))
+        if not isinstance(self.track, TrackSpec):
+            raise ParameterError("track must be a TrackSpec")
         values = self.model_parameters
         if isinstance(values, dict):
             values = tuple(values.items())
@@ -365,7 +375,7 @@ class ParameterSet:
         top: dict[str, Any] = {}
         for key, value in changes.items():
             if key in ("vehicle", "damper", "control", "source", "damper_model", "sensors",
-                       "full_vehicle", "model_parameters"):
+                       "full_vehicle", "model_parameters", "track"):
                 top[key] = value
                 continue
             for sec in sections:
@@ -405,6 +415,8 @@ class ParameterSet:
         if self.full_vehicle != builtin_full_vehicle():
             out["full_vehicle"] = self.full_vehicle.to_dict()
         out["vehicle"].update(dict(self.model_parameters))
+        if not self.track.is_default:
+            out["track"] = self.track.to_dict()
         return out
 
 

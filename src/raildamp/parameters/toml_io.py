@@ -47,6 +47,7 @@ from .._io import atomic_write_text
 from ..errors import ConfigError, ParameterError, UnknownNameError, did_you_mean
 from .full_vehicle import FULL_VEHICLE_UNITS, full_vehicle_from_dict
 from .parts import model_parameter_declarations, part_names
+from .track import TRACK_UNITS, TrackSpec
 from .sets import (DAMPER_TOP_KEYS, PARAMETER_UNITS, DamperLimits, DamperModelSpec,
                    LawParameters, ParameterSet, SensorSpec, VehicleParameters, damper_table_name)
 
@@ -57,7 +58,8 @@ _SECTIONS = {"vehicle": VehicleParameters, "damper": DamperLimits, "control": La
 
 #: Units for the comments of a saved file, in ASCII (``N*s/m``).
 _UNITS = {**{k: v.replace("·", "*").replace("²", "^2")
-             for k, v in {**FULL_VEHICLE_UNITS, **PARAMETER_UNITS}.items()}, "tau_s": "s"}
+             for k, v in {**FULL_VEHICLE_UNITS, **PARAMETER_UNITS}.items()}, "tau_s": "s",
+          **{k: v for k, v in TRACK_UNITS.items() if v != "-"}}
 
 
 def _damper_model(section: dict[str, Any], base: DamperModelSpec) -> DamperModelSpec:
@@ -117,15 +119,17 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
         The validated parameters.
     """
     base = base or ParameterSet()
-    unknown = set(data) - set(_SECTIONS) - {"source", "sensors", "full_vehicle", "law"}
+    unknown = set(data) - set(_SECTIONS) - {"source", "sensors", "full_vehicle", "law", "track"}
     for key in sorted(unknown):
-        raise ConfigError(str(did_you_mean(key, [*_SECTIONS, "law", "sensors", "full_vehicle",
-                                                 "source"], what="section")))
+        raise ConfigError(str(did_you_mean(key, [*_SECTIONS, "law", "sensors", "track",
+                                                 "full_vehicle", "source"], what="section")))
     if "law" in data:  # [law.<name>]: a law's own parameters, folded into [control]
         data = {**data, "control": _law_tables(data["law"], data.get("control", {}))}
     kwargs: dict[str, Any] = {}
     if "sensors" in data:
         kwargs["sensors"] = _sensors(data["sensors"], base.sensors)
+    if "track" in data:
+        kwargs["track"] = _track(data["track"], base.track)
     if "full_vehicle" in data:  # complete, or a built-in ``base = "NAME"`` it overrides
         kwargs["full_vehicle"] = full_vehicle_from_dict(data["full_vehicle"])
     for name, cls in _SECTIONS.items():
@@ -161,6 +165,20 @@ def parameters_from_dict(data: dict[str, Any], *, base: ParameterSet | None = No
     if "source" in data:
         kwargs["source"] = str(data["source"])
     return dataclasses.replace(base, **kwargs)
+
+
+def _track(section: Any, base: TrackSpec) -> TrackSpec:
+    """The ``[track]`` table over ``base``'s values."""
+    if not isinstance(section, dict):
+        raise ConfigError("[track] must be a table")
+    fields = [f.name for f in dataclasses.fields(TrackSpec)]
+    for key in section:
+        if key not in fields:
+            raise ConfigError("[track] " + str(did_you_mean(key, fields, what="key")))
+    try:
+        return dataclasses.replace(base, **section)
+    except ParameterError as exc:
+        raise ParameterError(f"[track] {exc}") from None
 
 
 def _law_tables(tables: Any, control: Any) -> dict[str, Any]:
