@@ -317,7 +317,7 @@ class TrackWorkload:
         """One case per seed: ``yw(t)`` of the seed's track at ``speed_kmh``, sampled on the
         engine's grid for ``duration_s`` (default the workload's)."""
         from raildamp.excitation import SampledInput
-        from raildamp.studies.ride import _CachedSignal, prepare_track  # sampled once
+        from raildamp.studies.ride_track import _CachedSignal, prepare_track  # sampled once
 
         duration = self.duration_s if duration_s is None else duration_s
         v = self.speed_kmh / 3.6
