@@ -189,7 +189,8 @@ def test_the_realistic_chain_falls_back_along_the_preference_list(study):
 def test_thirty_seconds_keep_the_ideal_chains_reductions_within_0_6_points():
     """The full study's 30 s per frequency against the paper's 100 s (docs/robustness.md)."""
     from raildamp.studies.claims import Curves, evaluate_claims
-    from raildamp.studies.robustness import _REDUCTION_CLAIMS, full_settings
+    from raildamp.studies.robustness import full_settings
+    from raildamp.studies.robustness_result import _REDUCTION_CLAIMS
     from raildamp.studies.sweep import run_sweep
 
     assert full_settings().duration == 30.0

@@ -27,8 +27,8 @@ from .._io import OutputFolder
 from ._document import Document, to_html, to_markdown
 from .claims import PERCENTAGE_CONVENTION
 from .report import PAPER, _json, _minus, files_and_provenance, report_folder
-from .robustness import (DAMPERS, NOISE_SCALES, REALISTIC_PREFERENCE, REDUCTION_CLAIM_IDS,
-                         ChainResult, Robustness)
+from .robustness_chains import DAMPERS, NOISE_SCALES, REALISTIC_PREFERENCE
+from .robustness_result import REDUCTION_CLAIM_IDS, ChainResult, Robustness
 
 __all__ = ["write_robustness_report", "summary_markdown", "FIGURES", "SHORT_CLAIMS"]
 
