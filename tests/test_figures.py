@@ -22,7 +22,7 @@ def tiny_reproduction():
 
 @pytest.fixture(scope="module")
 def report_figures(tiny_reproduction):
-    from raildamp.studies.report import _FigureData, _make_figures
+    from raildamp.studies.report_figures import _FigureData, _make_figures
 
     return dict(_make_figures(tiny_reproduction, log_frequency=False, data=_FigureData()))
 
@@ -46,7 +46,7 @@ def test_the_damping_figure_shows_the_stroke(report_figures):
 
 
 def test_report_figures_on_log_axes_do_not_overlap(tiny_reproduction):
-    from raildamp.studies.report import _FigureData, _make_figures
+    from raildamp.studies.report_figures import _FigureData, _make_figures
 
     for fig_id, fig in _make_figures(tiny_reproduction, log_frequency=True, data=_FigureData()):
         assert text_problems(fig) == [], fig_id

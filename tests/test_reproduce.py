@@ -248,7 +248,7 @@ def test_failed_write_leaves_no_temporary_file(tmp_path, monkeypatch):
 
 
 def test_rewriting_an_output_replaces_it(tmp_path):
-    from raildamp.studies.report import _write_bytes
+    from raildamp.studies.report_write import _write_bytes
 
     target = tmp_path / "sub" / "a.bin"
     _write_bytes(target, b"first")

@@ -26,7 +26,9 @@ import numpy as np
 from .._io import OutputFolder
 from ._document import Document, to_html, to_markdown
 from .claims import PERCENTAGE_CONVENTION
-from .report import PAPER, _json, _minus, files_and_provenance, report_folder
+from .report_claims import _minus
+from .report_document import PAPER, files_and_provenance
+from .report_write import _json, report_folder
 from .robustness_chains import DAMPERS, NOISE_SCALES, REALISTIC_PREFERENCE
 from .robustness_result import REDUCTION_CLAIM_IDS, ChainResult, Robustness
 
