@@ -41,9 +41,9 @@ def test_every_csv_column_is_documented(kind):
 def test_the_tune_history_columns_are_the_documented_ones(tmp_path):
     import inspect
 
-    from raildamp.studies import tune
+    from raildamp.studies import tune_outputs
 
-    source = inspect.getsource(tune._write_history)
+    source = inspect.getsource(tune_outputs._write_history)
     assert '["evaluation", "generation", "objective", "best_so_far", "diverged",' in source
 
 
