@@ -341,7 +341,7 @@ def test_check_dt_warns_when_halving_the_step_moves_the_result(capsys):
 def test_a_study_rerun_removes_its_stale_plots_and_marks_an_unfinished_run(tmp_path,
                                                                           monkeypatch):
     pytest.importorskip("pyarrow")
-    from raildamp.studies import grid_study
+    from raildamp.studies import study_outputs
     from raildamp.studies.grid_study import run_study, study_from_dict
 
     out = tmp_path / "s"
@@ -360,7 +360,7 @@ def test_a_study_rerun_removes_its_stale_plots_and_marks_an_unfinished_run(tmp_p
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(grid_study, "study_plots", interrupted)
+    monkeypatch.setattr(study_outputs, "study_plots", interrupted)  # where the writer reads it
     with pytest.raises(KeyboardInterrupt):
         run_study(study_from_dict(data), out)
     assert json.loads((out / "manifest.json").read_text())["status"] == "incomplete"

@@ -130,7 +130,7 @@ def test_without_pyarrow_the_study_writes_csv_and_parquet_on_request_fails_first
         tmp_path, capsys, monkeypatch):
     import builtins
 
-    from raildamp.studies import grid_study
+    from raildamp.studies import study_run
 
     real_import = builtins.__import__
 
@@ -140,7 +140,7 @@ def test_without_pyarrow_the_study_writes_csv_and_parquet_on_request_fails_first
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", no_pyarrow)
-    monkeypatch.setattr(grid_study, "_have_pyarrow", lambda: False)
+    monkeypatch.setattr(study_run, "_have_pyarrow", lambda: False)  # where run_study reads it
     study = tmp_path / "s.toml"
     study.write_text('[study]\nname = "t"\nlaws = ["passive"]\n[frequencies]\nfreqs = [1.0]\n'
                      '[simulation]\nduration = 1.0\n[vary]\ncmax = [40000.0, 50000.0]\n')

@@ -48,8 +48,9 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..studies.distributed import open_executor
-    from ..studies.grid_study import _require_pyarrow, load_study, run_study
+    from ..studies.grid_study import load_study, run_study
     from ..studies.selector import SelectorFrequency
+    from ..studies.study_outputs import _require_pyarrow
 
     from ..errors import ConfigError
 
