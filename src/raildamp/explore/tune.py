@@ -134,7 +134,7 @@ class TuneJob:
         """
         from ..errors import ParameterError
         from ..parameters import load_parameters
-        from .state import _field_value
+        from .sliders import _field_value
 
         if self.returncode != 0:
             raise ParameterError("the tuning has not finished successfully")
