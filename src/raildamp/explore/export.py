@@ -14,8 +14,8 @@ import os
 import shlex
 import tempfile
 
-from .engine import REFERENCE_LAW
 from .state import ExploreState
+from .table import REFERENCE_LAW
 
 __all__ = ["PARAMS_FILE", "OUT_FILE", "RIDE_OUT_FILE", "TUNE_OBJECTIVES", "parameter_toml",
            "sweep_argv", "sweep_command", "ride_argv", "ride_command", "tune_argv"]

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .engine import REFERENCE_LAW, RIDE_METRICS, Answer
+from .answer import Answer
+from .ride import RIDE_METRICS
+from .table import REFERENCE_LAW
 
 __all__ = ["pin", "transmissibility_figure", "rms_figure", "history_figure", "loop_figure",
            "ride_figure", "modes_figure", "stability_figure", "RMS_COLUMNS", "law_colour"]
