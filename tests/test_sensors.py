@@ -21,7 +21,8 @@ from raildamp._jit import jit
 from raildamp.sensors.kalman import discretise, riccati_iteration
 from raildamp.sensors.noise import (N_LAYERS, ZIGGURAT_F, ZIGGURAT_R, ZIGGURAT_X, normal,
                                     normal_of, sample_key, ziggurat)
-from raildamp.sensors.typical import M_RING, P_MATRICES, TYPICAL_VALUES, _held_base
+from raildamp.sensors.typical import TYPICAL_VALUES
+from raildamp.sensors.typical_kernels import M_RING, P_MATRICES, _held_base
 
 PARAMS = ParameterSet()
 DT = 1e-3
