@@ -246,7 +246,7 @@ class _Unstable(rd.models.VehicleModel):
     @staticmethod
     @numba.njit
     def accelerations(q, qd, u, ud, force, p, qdd):
-        qdd[0] = (p[1] * q[0] + p[1] * u[0] - force[0]) / p[0]
+        qdd[0] = (p[1] * q[0] + p[1] * u[0]) / p[0]  # R = 0: no damper force acts
 
     @staticmethod
     @numba.njit

@@ -228,7 +228,8 @@ def test_passive_steady_state_equals_the_linearisation(index):
 @pytest.mark.parametrize("index", [0, 1, 2], ids=["quarter-lateral", "example", "delayed"])
 def test_compiled_equations_agree_with_the_declared_linearisation(index):
     # M q̈ = −K q − C q̇ + Ku u + Cu u̇ − Rᵀ F at random states: the compiled EOM, the
-    # damper geometry and the linearisation are one model
+    # damper geometry and the linearisation are one model (for a derived form, M = I and
+    # the damper input M⁻¹Rᵀ: the equations are linear)
     model = _models()[index]
     params = rd.ParameterSet()
     lin = model.linearise(params, 0.0)
@@ -242,8 +243,9 @@ def test_compiled_equations_agree_with_the_declared_linearisation(index):
         force = rng.normal(size=r.shape[0]) * 1e3
         qdd = np.empty(n)
         model.accelerations(q, qd, u, ud, force, p, qdd)
+        d = r.T if lin.damper_input is None else lin.damper_input  # a derived form: M⁻¹Rᵀ
         rhs = (-lin.stiffness @ q - lin.damping @ qd + lin.input_stiffness @ u
-               + lin.input_damping @ ud - r.T @ force)
+               + lin.input_damping @ ud - d @ force)
         np.testing.assert_allclose(lin.mass @ qdd, rhs, rtol=1e-10,
                                    atol=1e-10 * np.max(np.abs(rhs)))
 
