@@ -160,3 +160,15 @@ def test_models_params_lists_declarations_with_units_defaults_and_sources(capsys
     code = main(["models", "--params", "full-lateral"])
     out = capsys.readouterr().out
     assert code == 0 and "[full_vehicle]" in out and "bogie_yaw_inertia" in out
+
+
+def test_loading_a_model_file_again_makes_its_models_the_registered_ones(tmp_path, example):
+    """Another file registering the same name in between (the hardening tests' variants)
+    left the registry on that file's model when the first was loaded again."""
+    variant = tmp_path / "variant.py"
+    variant.write_text(EXAMPLE.read_text(encoding="utf-8").replace(
+        '"wheelset mass"', '"wheelset mass (a variant)"'))
+    (other,) = load_model_file(variant)
+    assert get_model(example.name) is other
+    (again,) = load_model_file(EXAMPLE)
+    assert again is example and get_model(example.name) is example

@@ -127,7 +127,9 @@ def load_model_file(path) -> list[VehicleModel]:
     name = f"raildamp_user_model_{digest}"
     if name in sys.modules:  # already imported in this process: the same objects
         found = [v for v in vars(sys.modules[name]).values() if isinstance(v, VehicleModel)]
-        if found:
+        if found:  # registered again: another file may have taken a name since
+            for model in found:
+                register_model(model, replace=True)
             return found
     spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:
