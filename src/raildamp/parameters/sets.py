@@ -249,6 +249,7 @@ def _law_parameters_doc() -> str:
         kind = "float" if p.kind == "scalar" else "tuple of float"
         lines.append(f"{name} : {kind}{' or None' if p.none_means else ''}")
         text = f"{p.description[0].upper()}{p.description[1:]} [{p.unit}], in {p.range_text}"
+        text = text.replace("|", "\\|")  # |ẏ1| is not a reST substitution
         default = "None" if p.default is None else repr(p.default)
         lines.append(f"    {text}; default {default}"
                      + (f" (None: the {p.none_means})." if p.none_means else "."))
