@@ -225,13 +225,6 @@ def list_laws() -> list[ControlLaw]:
     return sorted(_REGISTRY.values(), key=lambda l: l.law_id)
 
 
-def selector_frequency_hz(law: ControlLaw, params: ParameterSet) -> float | None:
-    """The selector frequency a mixed law uses under ``params`` (None if not set)."""
-    if law.selector is None:
-        return None
-    return getattr(params.control, law.selector)
-
-
 def pack_parameters(law: ControlLaw, params: ParameterSet) -> np.ndarray:
     """Pack ``params`` into the float64 vector the kernels read (layout: ``_layout``).
 
